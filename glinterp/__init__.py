@@ -1,0 +1,43 @@
+"""glinterp: rigid-body keyframe interpolation with OpenGL-style calls.
+
+Keys are placed with ``IglTranslated``/``IglRotated``/``IPushMatrix``/
+``IgluLookAt`` (or as 4x4 matrices), interpolated element-wise in the ambient
+matrix space (natural cubic, cardinal, Bezier) and projected back onto SE(3) by
+an SVD under a metric W (Belta & Kumar 2002), or joined by SE(3) geodesics.
+
+Modules, one concept each:
+
+- :mod:`glinterp.lie`: ``hat``, ``vee``, ``so3_exp``/``so3_log``, ``se3_exp``/``se3_log``,
+  ``compose``, ``inverse``, ``between``
+- :mod:`glinterp.projection`: ``project_so3``, ``project_se3``
+- :mod:`glinterp.curves`: the ambient splines and the geodesic
+- :mod:`glinterp.glmatrix`: OpenGL/GLU matrices, column-major conversion
+- :mod:`glinterp.interpolator`: the :class:`Interpolator`
+- :mod:`glinterp.paper`: the paper's example keyframes
+- :mod:`glinterp.errors`: :class:`GlinterpError`, :class:`ProjectionWarning`
+"""
+
+from .errors import GlinterpError, ProjectionWarning
+from .glmatrix import from_gl, look_at, rotation, to_gl, translation
+from .interpolator import METHODS, Interpolator
+from .lie import between, compose, hat, inverse, se3_exp, se3_log, so3_exp, so3_log, vee
+from .paper import PAPER_KEYS, paper_interpolator
+from .projection import project_se3, project_so3
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Interpolator", "METHODS",
+    "hat", "vee", "so3_exp", "so3_log", "se3_exp", "se3_log", "compose", "inverse", "between",
+    "project_so3", "project_se3",
+    "translation", "rotation", "look_at", "to_gl", "from_gl",
+    "PAPER_KEYS", "paper_interpolator",
+    "GlinterpError", "ProjectionWarning",
+    "show",
+]
+
+
+def show(*interpolators, **options):
+    """Open the live viewer on ``interpolators`` (see :func:`viewer.show`)."""
+    from viewer import show as _show
+    return _show(*interpolators, **options)

@@ -1,0 +1,103 @@
+"""Projection of ambient matrices onto SO(3) and SE(3) under the metric W.
+
+Belta & Kumar, "An SVD-based projection method for interpolation on SE(3)",
+IEEE Trans. Robotics and Automation 18(3), 2002; the paper's Prop. 9.1 with
+the determinant fix of ERRATA.md.
+"""
+
+import warnings
+
+import numpy as np
+
+from ._checks import as_float_array, as_metric
+from .errors import GlinterpError, ProjectionWarning
+
+__all__ = ["project_so3", "project_se3"]
+
+# sigma_2 + det * sigma_3 below this fraction of sigma_1 means the closest
+# rotation is not unique (to working precision): warn, but still return one.
+_RANK_TOL = 1e-8
+
+
+def project_so3(A, W=None):
+    """Closest rotation to ``A`` in the metric ``<X, Y>_W = Tr(X^T Y W)``.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., 3, 3)
+        Ambient matrices (finite).
+    W : array_like, shape (3, 3), optional
+        Symmetric positive definite metric matrix; identity by default.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``R = U diag(1, 1, det(U V^T)) V^T`` where ``A W = U S V^T`` with the
+        singular values sorted descending. This maximizes ``Tr(A^T R W)``
+        over SO(3) (paper Prop. 9.1, corrected: plain ``U V^T`` is a
+        reflection when ``det(A W) < 0``).
+
+    Warns
+    -----
+    ProjectionWarning
+        Once per call when some ``A W`` is rank-deficient so that the closest
+        rotation is not unique; a valid rotation is returned all the same.
+    """
+    A = as_float_array(A, "A", (3, 3))
+    W = as_metric(W)
+    return _project_so3(A, W)
+
+
+def project_se3(A, W=None):
+    """Closest rigid transform: rotation block projected, translation kept.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., 4, 4) or (..., 3, 4)
+        Ambient matrices (finite); the bottom row, if present, is not read.
+    W : array_like, shape (3, 3), optional
+        Metric matrix, as in :func:`project_so3`.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        ``[[project_so3(A[:3, :3], W), A[:3, 3]], [0, 0, 0, 1]]`` (paper 9.2).
+    """
+    A = as_float_array(A, "A")
+    if A.ndim < 2 or A.shape[-2:] not in ((4, 4), (3, 4)):
+        raise GlinterpError(f"A must have shape (..., 4, 4) or (..., 3, 4), got shape {A.shape}")
+    W = as_metric(W)
+    return _project_se3(A, W)
+
+
+def _project_se3(A, W):
+    out = np.zeros(A.shape[:-2] + (4, 4))
+    out[..., :3, :3] = _project_so3(A[..., :3, :3], W)
+    out[..., :3, 3] = A[..., :3, 3]
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def _project_so3(A, W):
+    M = A if W is None or _is_identity(W) else A @ W
+    U, S, Vt = np.linalg.svd(M)
+    d = np.sign(np.linalg.det(U @ Vt))
+    d = np.where(d == 0, 1.0, d)
+    U[..., :, 2] *= d[..., None]
+    _warn_if_degenerate(S, d)
+    return U @ Vt
+
+
+def _warn_if_degenerate(S, d):
+    margin = S[..., 1] + d * S[..., 2]
+    bad = margin <= _RANK_TOL * S[..., 0]
+    if np.any(bad):
+        count = int(np.count_nonzero(bad))
+        warnings.warn(
+            f"{count} of {bad.size} ambient matrices are rank-deficient (e.g. the linear "
+            "midpoint of rotations 180 degrees apart): their closest rotation is not "
+            "unique; returned one of them", ProjectionWarning, stacklevel=4)
+
+
+def _is_identity(W):
+    return W.shape == (3, 3) and np.array_equal(W, np.eye(3))
