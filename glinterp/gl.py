@@ -1,0 +1,337 @@
+"""Drop-in OpenGL-style functions acting on a *current interpolator*.
+
+OpenGL keeps a current context and its calls act on it; this module keeps a
+current :class:`~glinterp.Interpolator` and its functions act on that, so a
+PyOpenGL program is ported by renaming calls::
+
+    from glinterp.gl import *
+
+    new_interpolator("natural")            # create one and make it current
+    ILoadIdentity()
+    IglTranslated(4, 0, 5.5)               # was glTranslated(4, 0, 5.5)
+    IglRotated(120, 1, 0, 0)               # was glRotated(120, 1, 0, 0)
+    IPushMatrix()                          # records the key
+    ...
+    IglMultInterpolated(t)                 # where glTranslated/glRotated applied it
+
+Choosing the current interpolator is explicit: :func:`new_interpolator`
+creates one and makes it current, :func:`make_current` switches to an existing
+one, :func:`using` switches for a ``with`` block, :func:`current` returns it.
+Calling a GL-style function with no current interpolator raises
+:class:`NoCurrentInterpolatorError` saying how to create one. The current
+interpolator is one per process (not per thread).
+
+Applying to a live legacy context: :func:`IgluLookAt` with one number ``t`` and
+:func:`IglMultInterpolated` multiply the current GL matrix (of whatever
+``glMatrixMode`` is active) by the interpolated matrix with ``glMultMatrixd``,
+exactly where ``gluLookAt``/``glTranslated``/``glRotated`` applied their own,
+when PyOpenGL (the ``glinterp[pyopengl]`` extra) is installed. PyOpenGL is
+imported lazily, only then; the core library never needs it. Without PyOpenGL,
+or with ``apply=False``, they only return the 4x4 matrix. For modern code,
+:func:`column_major` and :func:`getGLInterpolation` give column-major arrays
+for ``glUniformMatrix4fv``/moderngl uniforms.
+
+Precision: the matrices are float64, but a GL implementation may keep its
+matrix stack in float32 (Mesa does), so what ``glGetDoublev`` reads back agrees
+to about 1e-6 relative to the matrix's largest entry, not to 1e-15.
+"""
+
+import contextlib
+import numbers
+
+import numpy as np
+
+from .errors import GlinterpError
+from .glmatrix import to_gl
+from .interpolator import Interpolator
+
+__all__ = [
+    # choosing the current interpolator
+    "new_interpolator", "make_current", "current", "using",
+    # the paper's calls, forwarded to the current interpolator
+    "ILoadIdentity", "IglTranslated", "IglRotated", "IPushMatrix", "IgluLookAt",
+    "inputdata", "getGLInterpolation",
+    # applying the interpolated matrix, and modern (uniform) output
+    "IglMultInterpolated", "apply_interpolated", "column_major",
+    # errors
+    "NoCurrentInterpolatorError", "GLContextError",
+]
+
+_CREATE_HINT = ("create one with glinterp.gl.new_interpolator(method='natural') "
+                "or select one with glinterp.gl.make_current(interp)")
+
+
+class NoCurrentInterpolatorError(RuntimeError):
+    """A GL-style function was called before any interpolator was made current."""
+
+
+class GLContextError(RuntimeError):
+    """The interpolated matrix could not be applied to OpenGL: PyOpenGL could not
+    load, no GL context is current, or the current context has no fixed-function
+    matrix stack (a core profile)."""
+
+
+_current = None
+
+
+# ----------------------------------------------------------------------
+# Choosing the current interpolator.
+
+def new_interpolator(method="natural", **settings):
+    """Create an :class:`~glinterp.Interpolator`, make it current and return it.
+
+    Parameters
+    ----------
+    method : {"natural", "cardinal", "bezier", "geodesic"}
+    **settings
+        ``W``, ``tension``, ``interpolate_inverse``, ``keys``, ``times``: as for
+        :class:`~glinterp.Interpolator`.
+
+    Returns
+    -------
+    Interpolator
+        The new current interpolator.
+    """
+    return make_current(Interpolator(method, **settings))
+
+
+def make_current(interp):
+    """Make ``interp`` the interpolator the GL-style functions act on; return it.
+
+    ``make_current(None)`` clears it, like ``glXMakeCurrent(dpy, None, None)``.
+    """
+    global _current
+    if interp is not None and not isinstance(interp, Interpolator):
+        raise TypeError(f"make_current(interp): interp must be a glinterp.Interpolator or None, "
+                        f"got {type(interp).__name__}")
+    _current = interp
+    return interp
+
+
+def current():
+    """The current interpolator.
+
+    Raises
+    ------
+    NoCurrentInterpolatorError
+        If none was made current, with how to create one.
+    """
+    if _current is None:
+        raise NoCurrentInterpolatorError(f"no current interpolator: {_CREATE_HINT}")
+    return _current
+
+
+@contextlib.contextmanager
+def using(interp):
+    """``with using(camera): IgluLookAt(t)``: make ``interp`` current for the
+    block, then restore the previous one (even if the block raises)."""
+    previous = _current
+    make_current(interp)
+    try:
+        yield interp
+    finally:
+        make_current(previous)
+
+
+# ----------------------------------------------------------------------
+# The paper's calls on the current interpolator. Explicit signatures (not
+# *args passthrough) so Python's own TypeError names these functions; the
+# Interpolator methods raise the TypeErrors naming the OpenGL signatures.
+
+def ILoadIdentity():
+    """Reset the current interpolator's active matrix (like ``glLoadIdentity``)."""
+    current().ILoadIdentity()
+
+
+def IglTranslated(*args):
+    """``IglTranslated(x, y, z)``: C <- C . T(x, y, z) on the current
+    interpolator's active matrix, exactly as ``glTranslated``. Records only;
+    nothing is sent to OpenGL."""
+    current().IglTranslated(*args)
+
+
+def IglRotated(*args):
+    """``IglRotated(angle, x, y, z)``: C <- C . R(angle in degrees, axis), exactly
+    as ``glRotated`` (the axis is normalized; a zero axis is an error). Records
+    only; nothing is sent to OpenGL."""
+    current().IglRotated(*args)
+
+
+def IPushMatrix(time=None):
+    """Append the active matrix to the current interpolator as a keyframe
+    (unlike ``glPushMatrix``, which saves it on the GL stack).
+
+    Parameters
+    ----------
+    time : float, optional
+        The key's time; give every key a time or none, strictly increasing.
+    """
+    current().IPushMatrix(time=time)
+
+
+def IgluLookAt(*args, time=None, apply=None):
+    """Add a ``gluLookAt`` key, or apply the interpolated view where ``gluLookAt`` was.
+
+    ``IgluLookAt(eyeX, eyeY, eyeZ, centerX, centerY, centerZ, upX, upY, upZ)``
+    appends GLU's view matrix to the current interpolator as a key (``time``
+    optional); nothing is sent to OpenGL and ``None`` is returned.
+
+    ``IgluLookAt(t)`` evaluates the current interpolator at ``t`` and, like
+    ``gluLookAt``, multiplies the current GL matrix by it with
+    ``glMultMatrixd`` (see :func:`IglMultInterpolated` for ``apply``). Without
+    PyOpenGL installed it only returns the matrix.
+
+    Returns
+    -------
+    ndarray, shape (4, 4) or None
+        The interpolated view matrix at ``t`` (math convention, float64), or
+        None when a key was added.
+
+    Raises
+    ------
+    TypeError
+        Wrong number of arguments or non-numeric ones, naming the signature.
+    GLContextError
+        PyOpenGL is installed but no GL context is current (or it is a core
+        profile without ``glMultMatrixd``); pass ``apply=False`` to only get
+        the matrix.
+    """
+    interp = current()
+    if len(args) != 1:
+        if apply is not None:
+            raise TypeError("IgluLookAt(eyeX, eyeY, eyeZ, centerX, centerY, centerZ, upX, upY, upZ) "
+                            "adds a key; apply= is only for IgluLookAt(t)")
+        interp.IgluLookAt(*args, time=time)
+        return None
+    matrix = interp.IgluLookAt(*args, time=time)
+    _maybe_apply(matrix, apply, "IgluLookAt(t)")
+    return matrix
+
+
+def IglMultInterpolated(t, apply=None):
+    """Apply the current interpolator's matrix at ``t`` where the keyed calls applied theirs.
+
+    The object equivalent of ``IgluLookAt(t)``: put it where the original
+    program called ``glTranslated``/``glRotated`` (usually between
+    ``glPushMatrix`` and ``glPopMatrix``). It multiplies the current GL matrix
+    C <- C . M(t) with ``glMultMatrixd`` (column-major), as those calls did.
+
+    Parameters
+    ----------
+    t : float
+        The curve parameter, inside the current interpolator's ``domain``.
+    apply : bool or None
+        None (default): apply when PyOpenGL is installed, else only return the
+        matrix. True: apply, PyOpenGL required. False: only return the matrix.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        The interpolated matrix at ``t`` (math convention, float64).
+
+    Raises
+    ------
+    GLContextError
+        Applying was asked for (or PyOpenGL is installed) but PyOpenGL cannot
+        load, no GL context is current, or it has no fixed-function matrices.
+    """
+    interp = current()
+    matrix = interp(_gl_parameter(t, "IglMultInterpolated(t)"))
+    _maybe_apply(matrix, apply, "IglMultInterpolated(t)")
+    return matrix
+
+
+#: snake_case alias of :func:`IglMultInterpolated`.
+apply_interpolated = IglMultInterpolated
+
+
+def inputdata(M, time=None, project=False):
+    """Append a 4x4 rigid transform (math convention) to the current interpolator
+    as a keyframe; see :meth:`glinterp.Interpolator.inputdata`."""
+    current().inputdata(M, time=time, project=project)
+
+
+def getGLInterpolation(n, dtype=np.float64):
+    """``n`` samples of the current interpolator, shape (n, 16), column-major:
+    row k is ready for ``glLoadMatrixd``/``glMultMatrixd`` or a uniform
+    (``dtype=np.float32`` for GPU upload)."""
+    return current().getGLInterpolation(n, dtype=dtype)
+
+
+def column_major(t, dtype=np.float32):
+    """The current interpolator's matrix at ``t`` as 16 column-major numbers.
+
+    What ``glUniformMatrix4fv(loc, 1, GL_FALSE, ...)`` and a moderngl ``mat4``
+    uniform (``prog["model"].write(column_major(t))``) expect.
+
+    Returns
+    -------
+    ndarray, shape (16,)
+    """
+    return to_gl(current()(_gl_parameter(t, "column_major(t)")), dtype=dtype)
+
+
+# ----------------------------------------------------------------------
+# Applying to OpenGL (PyOpenGL imported lazily, only here).
+
+def _gl_parameter(t, signature):
+    """``t`` as a float, with a TypeError naming ``signature`` for a non-number."""
+    if isinstance(t, (bool, np.bool_)) or not isinstance(t, numbers.Real):
+        raise TypeError(f"{signature}: t must be a number, got {type(t).__name__} {t!r}")
+    return float(t)
+
+
+def _maybe_apply(matrix, apply, call):
+    if apply is not None and not isinstance(apply, (bool, np.bool_)):
+        raise GlinterpError(f"{call}: apply must be True, False or None, got {apply!r}")
+    if apply is not None and not apply:
+        return
+    gl = _pyopengl()
+    if gl is None:
+        if apply:
+            raise GLContextError(f"{call} with apply=True needs PyOpenGL: "
+                                 "pip install 'glinterp[pyopengl]'")
+        return
+    _mult_matrix(gl, matrix, call)
+
+
+def _pyopengl():
+    """PyOpenGL's ``OpenGL.GL`` and ``OpenGL.platform``, or None if not installed."""
+    try:
+        import OpenGL  # noqa: F401  (only to tell "not installed" from "broken")
+    except ImportError:
+        return None
+    try:
+        from OpenGL import GL, platform
+        from OpenGL.error import GLError
+    except Exception as exc:  # installed, but no usable libGL/libEGL
+        raise GLContextError(f"PyOpenGL is installed but could not load its GL platform ({exc}); "
+                             "pass apply=False to only get the matrix") from exc
+    return GL, platform, GLError
+
+
+def _current_gl_context(platform):
+    """The opaque current-context handle of PyOpenGL's platform (GLX, EGL, WGL...), or None."""
+    try:
+        return platform.PLATFORM.GetCurrentContext()
+    except Exception as exc:  # a platform without the query
+        raise GLContextError(f"cannot tell whether a GL context is current on PyOpenGL's "
+                             f"platform {type(platform.PLATFORM).__name__} ({exc})") from exc
+
+
+def _mult_matrix(gl, matrix, call):
+    GL, platform, GLError = gl
+    # Calling GL with nothing current can crash the process inside the driver:
+    # ask the window-system layer first.
+    if not _current_gl_context(platform):
+        raise GLContextError(
+            f"{call}: no OpenGL context is current on PyOpenGL's {type(platform.PLATFORM).__name__} "
+            "(create a window/context and make it current first; if your context is EGL, set "
+            "PYOPENGL_PLATFORM=egl before importing OpenGL), or pass apply=False to only get the matrix")
+    try:
+        GL.glMultMatrixd(to_gl(matrix, np.float64))
+    except GLError as exc:
+        raise GLContextError(
+            f"{call}: glMultMatrixd failed ({exc.description!r}): the current context has no "
+            "fixed-function matrix stack (a core profile?); in modern code upload "
+            "column_major(t) as a uniform, or pass apply=False") from exc
