@@ -466,5 +466,5 @@ def _check_in_domain(t, domain):
     outside = (t < start - slack) | (t > end + slack)
     if np.any(outside):
         bad = t[np.argmax(outside)]
-        raise GlinterpError(f"t must lie in the curve's range [{start:g}, {end:g}], got {bad!r}")
+        raise GlinterpError(f"t must lie in the curve's range [{start:g}, {end:g}], got {float(bad)!r}")
     return np.clip(t, start, end)
