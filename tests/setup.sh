@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Set up a fresh machine for glinterp: the system GL libraries (Mesa's EGL and
+# llvmpipe for headless rendering, GLU for the legacy-OpenGL tests, Xvfb for
+# real windows), then a fresh virtual environment in .venv with glinterp and
+# its test extra installed from this checkout (a real, non-editable install).
+# Used by tests/run.sh and examples/demo.sh; safe to run again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglu1-mesa xvfb xauth)
+missing=()
+for package in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "ok installed" || missing+=("$package")
+done
+if ((${#missing[@]})); then
+    echo "setup: installing system packages: ${missing[*]}"
+    sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+python="${PYTHON:-python3}"
+echo "setup: creating a fresh virtual environment in .venv with $("$python" --version)"
+"$python" -m venv --clear .venv
+.venv/bin/python -m pip install -q --upgrade pip
+.venv/bin/python -m pip install -q ".[test,plot]"
