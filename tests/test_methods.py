@@ -131,3 +131,20 @@ def test_inverse_mode_moves_the_eye_along_the_spline_of_key_eyes():
     np.testing.assert_allclose(camera.eye_positions(31), spline(t), atol=1e-11)
     assert np.abs(literal.eye_positions(31) - spline(t)).max() > 0.5
     assert camera.is_view_path and literal.is_view_path
+
+
+@pytest.mark.parametrize("method", ["natural", "cardinal", "geodesic"])
+def test_literal_view_interpolation_orbits_the_target(method):
+    # Every key looks at the origin from distance 10, so every view matrix maps the
+    # origin to (0, 0, -10): its translation column is constant and any affine
+    # combination keeps it. The literal (paper's) mode thus orbits the target,
+    # centred and at constant distance; the inverse mode does not.
+    eyes = np.array([[0, 0, 10.0], [10, 0, 0], [0, 6, -8], [-8, 0, -6], [0, -10, 0.0]])
+    literal = Interpolator(method)
+    camera = Interpolator(method, interpolate_inverse=True)
+    for eye in eyes:
+        literal.IgluLookAt(*eye, 0, 0, 0, 0, 1, 0.3)
+        camera.IgluLookAt(*eye, 0, 0, 0, 0, 1, 0.3)
+    target = np.array([0, 0, 0, 1.0])
+    np.testing.assert_allclose(literal.sample(40) @ target, np.tile([0, 0, -10, 1.0], (40, 1)), atol=1e-12)
+    assert np.abs((camera.sample(40) @ target)[:, :2]).max() > 0.1
