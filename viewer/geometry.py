@@ -41,7 +41,8 @@ class Geometry:
     paths : list of ndarray, shape (samples, 3)
         ``positions(samples)`` of each object (black polylines).
     eye_paths : list of ndarray, shape (m, 3)
-        ``eye_positions(m)`` of each camera path.
+        ``eye_positions(m)`` of each camera path, then a short sight line
+        (2 points) from every camera-path key along its viewing direction.
     camera_markers : ndarray, shape (C, 16)
         Camera poses (inverse view matrices) at every camera-path key.
     cube_size : float
@@ -115,10 +116,13 @@ def build_geometry(scene, settings):
     sample_models = [i.getGLInterpolation(n, dtype=np.float32) for i in objects]
     paths = [i.positions(n).astype(np.float32) for i in objects]
     eye_paths = [i.eye_positions(max(n, MIN_CAMERA_PATH_POINTS)).astype(np.float32) for i in camera_paths]
-    poses = [np.linalg.inv(i.keys) for i in camera_paths]
-    camera_markers = glinterp.to_gl(np.concatenate(poses), dtype=np.float32) if poses else empty
+    poses = np.concatenate([np.linalg.inv(i.keys) for i in camera_paths]) if camera_paths else np.zeros((0, 4, 4))
+    camera_markers = glinterp.to_gl(poses, dtype=np.float32)
     all_keys = np.concatenate(key_models) if key_models else empty
-    cube_size = scene.cube_size or _default_cube_size(all_keys, camera_markers)
+    # Size the cubes by the objects; camera eyes usually stand far off.
+    cube_size = scene.cube_size or _default_cube_size(all_keys if len(all_keys) else camera_markers)
+    # A short sight line from each key eye along its viewing direction (-z of the pose).
+    eye_paths += [np.array([p[:3, 3], p[:3, 3] - 2.0 * cube_size * p[:3, 2]], dtype=np.float32) for p in poses]
     return Geometry(key_models=all_keys,
                     sample_models=np.concatenate(sample_models) if sample_models else empty,
                     paths=paths, eye_paths=eye_paths, camera_markers=camera_markers,
@@ -143,8 +147,8 @@ def _configured(interp, settings, notes):
     return candidate
 
 
-def _default_cube_size(key_models, camera_markers):
-    centres = np.concatenate([key_models.reshape(-1, 4, 4)[:, 3, :3], camera_markers.reshape(-1, 4, 4)[:, 3, :3]])
+def _default_cube_size(models):
+    centres = models.reshape(-1, 4, 4)[:, 3, :3]
     if len(centres) < 2:
         return FALLBACK_CUBE_SIZE
     diagonal = float(np.linalg.norm(centres.max(axis=0) - centres.min(axis=0)))
