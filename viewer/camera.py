@@ -20,6 +20,8 @@ DEFAULT_ELEVATION = 25.0
 DEFAULT_FOVY = 35.0
 # Fraction of the half field of view the framed scene may fill.
 FRAME_FILL = 0.9
+# The eye stays at least this many scene radii in front of the nearest point.
+MIN_STANDOFF = 0.5
 
 
 def from_pyrr(matrix):
@@ -114,7 +116,8 @@ class OrbitCamera:
         point at depth ``a`` along the direction and lateral offsets ``(x, y)``
         is inside the frustum when ``|x| <= (d - a) tan(fovx / 2)`` and
         ``|y| <= (d - a) tan(fovy / 2)``; the smallest such ``d`` over all
-        points frames them exactly (times :data:`FRAME_FILL`).
+        points frames them exactly (times :data:`FRAME_FILL`), unless the eye
+        would come closer than :data:`MIN_STANDOFF` scene radii to a point.
 
         Parameters
         ----------
@@ -133,7 +136,10 @@ class OrbitCamera:
         tan_x = tan_y * aspect
         along = local[:, 2]    # towards the eye (the third row of the view is -forward)
         needed = along + np.maximum(np.abs(local[:, 0]) / tan_x, np.abs(local[:, 1]) / tan_y)
-        self.distance = float(max(needed.max(), 1e-3))
+        # Points lined up along the view direction need no lateral room but must
+        # stay in front of the near plane: keep a standoff from the nearest one.
+        standoff = along.max() + MIN_STANDOFF * self.scene_radius
+        self.distance = float(max(needed.max(), standoff, 1e-3))
         self._home = (self.target.copy(), self.distance, self.azimuth, self.elevation)
 
     def reset(self):

@@ -6,7 +6,7 @@ from .camera import OrbitCamera
 from .geometry import Settings, build_geometry
 from .renderer import Renderer
 
-__all__ = ["HeadlessUnavailable", "create_context", "Offscreen", "render_scene", "render_gif"]
+__all__ = ["HeadlessUnavailable", "create_context", "Offscreen", "framed_camera", "render_scene", "render_gif"]
 
 MSAA_SAMPLES = 4
 NO_EGL_HINT = ("install the system packages libegl1 and libgl1-mesa-dri (Debian/Ubuntu; "
@@ -47,6 +47,9 @@ class Offscreen:
 
     def __init__(self, ctx, size, samples=MSAA_SAMPLES):
         self.ctx = ctx
+        # Rebound on release: deleting the bound framebuffer would leave moderngl
+        # restoring a dead name (GL_INVALID_OPERATION) on its next framebuffer call.
+        self._previous = ctx.fbo or ctx.detect_framebuffer()
         self.size = (int(size[0]), int(size[1]))
         self.samples = min(int(samples), ctx.max_samples) if samples > 1 else 0
         self._resolved = ctx.framebuffer(color_attachments=[ctx.texture(self.size, 4)],
@@ -71,6 +74,7 @@ class Offscreen:
         return np.frombuffer(data, dtype=np.uint8).reshape(height, width, 3)[::-1].copy()
 
     def release(self):
+        self._previous.use()
         for fbo in {id(self.framebuffer): self.framebuffer, id(self._resolved): self._resolved}.values():
             for attachment in list(fbo.color_attachments) + [fbo.depth_attachment]:
                 if attachment is not None:
