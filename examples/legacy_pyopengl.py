@@ -40,6 +40,8 @@ CUBE_KEYS = [(0.0, (4.0, 0.0, 5.5)), (120.0, (2.0, 1.0, 1.5)),
 CAMERA_KEYS = [((12.0, 6.0, 9.0), (2.0, 2.0, 3.5), (0.0, 0.0, 1.0)),
                ((10.0, 10.0, 8.0), (2.0, 2.0, 3.5), (0.0, 0.0, 1.0)),
                ((6.0, 12.0, 9.0), (2.0, 2.0, 3.5), (0.0, 0.0, 1.0))]
+CUBE_HALF = 0.5  # half the cube's edge
+# Face f lies at sign * CUBE_HALF along axis f // 2, sign = +1 for even f, -1 for odd.
 FACE_COLOURS = [(0.9, 0.2, 0.2), (0.6, 0.1, 0.1), (0.2, 0.9, 0.2),
                 (0.1, 0.6, 0.1), (0.2, 0.4, 0.9), (0.1, 0.2, 0.6)]
 
@@ -59,7 +61,7 @@ def key_the_motions():
     return cube, camera
 
 
-def draw_cube(half=0.5):
+def draw_cube(half=CUBE_HALF):
     glBegin(GL_QUADS)
     for face, colour in enumerate(FACE_COLOURS):
         axis, sign = face // 2, (1.0, -1.0)[face % 2]

@@ -33,6 +33,10 @@ FAR = 100.0
 BACKGROUND = (0.2, 0.2, 0.4, 1.0)
 PERIOD = 6.0
 GHOSTS = 11  # the paper's figures show 11 samples
+CUBE_HALF = 0.5  # half the cube's edge
+# Face f lies at sign * CUBE_HALF along axis f // 2, sign = +1 for even f, -1 for odd.
+FACE_COLOURS = [(0.9, 0.2, 0.2), (0.6, 0.1, 0.1), (0.2, 0.9, 0.2),
+                (0.1, 0.6, 0.1), (0.2, 0.4, 0.9), (0.1, 0.2, 0.6)]
 CUBE_KEYS = [(0.0, (4.0, 0.0, 5.5)), (120.0, (2.0, 1.0, 1.5)),
              (240.0, (1.0, 2.0, 1.5)), (360.0, (0.0, 4.0, 5.5))]
 CAMERA_KEYS = [((12.0, 6.0, 9.0), (2.0, 2.0, 3.5), (0.0, 0.0, 1.0)),
@@ -86,12 +90,10 @@ def perspective(fovy, aspect, near, far):
                      [0, 0, -1, 0]])
 
 
-def cube_vertices(half=0.5):
+def cube_vertices(half=CUBE_HALF):
     """36 vertices (two triangles per face), position and colour interleaved."""
-    colours = [(0.9, 0.2, 0.2), (0.6, 0.1, 0.1), (0.2, 0.9, 0.2),
-               (0.1, 0.6, 0.1), (0.2, 0.4, 0.9), (0.1, 0.2, 0.6)]
     rows = []
-    for face, colour in enumerate(colours):
+    for face, colour in enumerate(FACE_COLOURS):
         axis, sign = face // 2, (1.0, -1.0)[face % 2]
         quad = []
         for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):

@@ -469,13 +469,14 @@ def example_constants(name, *names):
     return found
 
 
-def predicted_cube_centre(name, t):
-    """Where the moving cube's centre lands in the example's frame at ``t``,
-    from the example's literal keys through the core Interpolator and
-    gluPerspective's formula: the example's GL (or shader) pipeline is not used.
+def example_scene(name, t):
+    """The example's moving cube at ``t`` as the library and GLU's formulas put
+    it, from the example's literal constants (its GL or shader pipeline unused).
 
-    Returns ((column, row) with row 0 at the top, background RGB bytes)."""
-    c = example_constants(name, "CUBE_KEYS", "CAMERA_KEYS", "FOVY", "NEAR", "FAR", "SIZE", "BACKGROUND")
+    Returns (clip, model, eye, constants): ``clip`` = projection . view, the
+    cube's model matrix, the camera's eye position."""
+    c = example_constants(name, "CUBE_KEYS", "CAMERA_KEYS", "FOVY", "NEAR", "FAR", "SIZE",
+                          "BACKGROUND", "CUBE_HALF", "FACE_COLOURS")
     cube = glinterp.Interpolator("natural")
     for angle, position in c["CUBE_KEYS"]:
         cube.ILoadIdentity()
@@ -487,21 +488,55 @@ def predicted_cube_centre(name, t):
         camera.look_at(eye, center, up)
     width, height = c["SIZE"]
     projection = glu_perspective(c["FOVY"], width / height, c["NEAR"], c["FAR"])
-    x, y = to_window(projection @ camera(t) @ cube(t)[:, 3], width, height)
-    return (int(x), height - 1 - int(y)), tuple(int(round(255 * v)) for v in c["BACKGROUND"][:3])
+    view = camera(t)
+    return projection @ view, cube(t), glinterp.inverse(view)[:3, 3], c
 
 
-@pytest.mark.parametrize("frames, t", [(1, 0.0), (3, 0.37), (4, 1.0)])
+def visible_face_points(model, eye, half):
+    """For each face turned towards the eye (not edge-on): its index and five
+    points on it (centre and four half-way to the corners), homogeneous, world.
+    Face f lies at sign * half along axis f // 2, sign = +1 for even f (the
+    examples' layout)."""
+    faces = []
+    for face in range(6):
+        axis, sign = face // 2, (1.0, -1.0)[face % 2]
+        normal = model[:3, :3][:, axis] * sign
+        centre_local = np.zeros(3)
+        centre_local[axis] = sign * half
+        to_eye = eye - (model @ [*centre_local, 1.0])[:3]
+        if normal @ to_eye / np.linalg.norm(to_eye) < 0.3:
+            continue
+        points = []
+        for a, b in ((0, 0), (0.5, 0.5), (-0.5, 0.5), (0.5, -0.5), (-0.5, -0.5)):
+            local = centre_local.copy()
+            local[(axis + 1) % 3], local[(axis + 2) % 3] = a * half, b * half
+            points.append(model @ [*local, 1.0])
+        faces.append((face, np.array(points)))
+    return faces
+
+
+@pytest.mark.parametrize("frames, t", [(1, 0.0), (3, 0.55), (4, 1.0)])
 @pytest.mark.parametrize("name", ["legacy_pyopengl", "modern_moderngl"])
 def test_example_renders_the_cube_where_the_library_puts_it(name, frames, t, x_display, tmp_path,
                                                            failed_image_dir):
+    """Each face of the moving cube turned to the camera shows its own colour
+    where the library's matrices project it (4 of 5 points per face, as a
+    ghost cube or the path line may cover one); the corner is background."""
     image = run_example(name, x_display, tmp_path, frames, t)
-    (x, y), background = predicted_cube_centre(name, t)
+    clip, model, eye, c = example_scene(name, t)
+    width, height = c["SIZE"]
+    background = np.round(255 * np.array(c["BACKGROUND"][:3]))
+    faces = visible_face_points(model, eye, c["CUBE_HALF"])
     try:
-        assert image.shape[:2] == tuple(example_constants(name, "SIZE")["SIZE"][::-1])
-        assert not np.array_equal(image[y, x], background), f"background at the cube centre {(x, y)}"
-        assert np.array_equal(image[0, 0], background), "top-left corner is not background"
-        assert (image == background).all(axis=-1).mean() > 0.5, "the frame is not mostly background"
+        assert image.shape[:2] == (height, width)
+        assert np.abs(image[0, 0] - background).max() <= 1, "top-left corner is not background"
+        assert len(faces) >= 1
+        for face, points in faces:
+            colour = np.round(255 * np.array(c["FACE_COLOURS"][face]))
+            pixels = [image[height - 1 - int(y), int(x)].astype(int)
+                      for x, y in to_window(points @ clip.T, width, height)]
+            matches = sum(np.abs(p - colour).max() <= 2 for p in pixels)
+            assert matches >= 4, f"face {face}: expected colour {colour}, got {pixels}"
     except AssertionError:
         from PIL import Image
         Image.fromarray(image).save(failed_image_dir / f"{name}_t{t:g}.png")
