@@ -12,10 +12,12 @@ arguments of glTranslated/glRotated/glMultMatrixd to float (libGLU's gluLookAt
 computes in float too). One float32 rounding is 2**-24 ~ 6e-8 relative; a chain
 of up to 8 products of matrices with entries up to ~50, with angles up to 720
 degrees quantized to float32 before the sine, measured at most 1.9e-6 of the
-matrix's largest entry here (lookAt: 5e-7). We allow ``REL_TOL = 5e-6`` of
-``max(1, max|M|)``: 40x a single float32 rounding, yet 1e5x smaller than any
-convention error (a transpose, a pre-multiplication, degrees vs radians), which
-:func:`test_tolerance_rejects_a_convention_error` shows.
+matrix's largest entry here (lookAt: 5e-7). For these we allow
+``REL_TOL = 5e-6`` of ``max(1, max|M|)``, about 80 float32 roundings, yet more
+than 1000x smaller than the error of a wrong convention (a transpose, a
+pre-multiplication), as :func:`test_tolerance_rejects_a_convention_error`
+checks. A glLoadMatrixd round trip is a single float32 rounding per entry and is
+checked as exactly that.
 """
 
 import ast
@@ -245,7 +247,11 @@ def test_gl_interpolation_rows_load_back_as_the_samples(GL, method):
     for k, row in enumerate(rows):
         GL.glLoadMatrixd(row)
         read_back = np.array(GL.glGetDoublev(GL.GL_MODELVIEW_MATRIX)).reshape(4, 4).T
-        assert_gl_close(read_back, samples[k], f"{method} sample {k}")
+        # A pure load is one float32 rounding per entry (round to nearest:
+        # relative 2**-24), far tighter than REL_TOL for chains of products.
+        error = np.abs(read_back - samples[k])
+        assert np.all(error <= 2.0**-24 * np.abs(samples[k])), (
+            f"{method} sample {k}: max entry error {error.max():.3g} exceeds one float32 rounding")
 
 
 # ----------------------------------------------------------------------
