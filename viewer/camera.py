@@ -142,6 +142,11 @@ class OrbitCamera:
         self.distance = float(max(needed.max(), standoff, 1e-3))
         self._home = (self.target.copy(), self.distance, self.azimuth, self.elevation)
 
+    def home(self, points, aspect):
+        """The default view direction, framing ``points`` (the viewer's R key)."""
+        self.azimuth, self.elevation = DEFAULT_AZIMUTH, DEFAULT_ELEVATION
+        self.frame(points, aspect)
+
     def reset(self):
         """Back to the view of the last :meth:`frame` (or the defaults)."""
         if self._home is None:

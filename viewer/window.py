@@ -149,8 +149,9 @@ class Viewer:
         self._update_title()
 
     def _frame_camera(self):
+        """The default view of the current curves (at start and on R)."""
         width, height = self.framebuffer_size
-        self.camera.frame(self.geometry.bounds_points(), width / height if width and height else 4 / 3)
+        self.camera.home(self.geometry.bounds_points(), width / height if width and height else 4 / 3)
         self._framed = True
 
     def title(self):
