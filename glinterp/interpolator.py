@@ -244,7 +244,15 @@ class Interpolator:
             ``glLoadMatrixd``/``glMultMatrixd`` or a moderngl uniform; pass
             ``dtype=np.float32`` for GPU upload.
         """
-        return to_gl(self.sample(n), dtype=dtype)
+        if np.dtype(dtype).kind != "f":
+            return to_gl(self.sample(n), dtype=dtype)
+        # Fast path: the poses are written column-major (and cast) straight
+        # into the result, with no (n, 4, 4) intermediate.
+        n = as_count(n, "n")
+        curve = self._build()
+        out = np.empty((n, 16), dtype=dtype)
+        curve.write(np.linspace(*curve.domain, n), out, gl=True)
+        return out
 
     # ------------------------------------------------------------------
     # Pythonic interface.
@@ -288,7 +296,9 @@ class Interpolator:
         """``n`` transforms at ``t = linspace(t_start, t_end, n)``, shape (n, 4, 4)."""
         n = as_count(n, "n")
         curve = self._build()
-        return curve(np.linspace(*curve.domain, n))
+        out = np.empty((n, 4, 4))
+        curve.write(np.linspace(*curve.domain, n), out)
+        return out
 
     def positions(self, n):
         """The translation column of ``n`` samples, shape (n, 3): the path polyline."""
@@ -393,16 +403,26 @@ class Interpolator:
 
 
 class _ProjectedCurve:
-    """An ambient curve on the 12 entries of the 3x4 block, projected onto SE(3)."""
+    """An ambient curve on the 12 entries of the 3x4 block, projected onto SE(3).
+
+    Evaluation goes through the ambient curve's fused fast path
+    (``projected_poses``: per-segment BLAS evaluation, Newton polar projection
+    in place, SVD for the matrices it does not accept), equal to
+    ``_project_se3(ambient(t), W)`` to ~1e-12.
+    """
 
     def __init__(self, ambient, W):
         self._ambient = ambient
         self._W = W
         self.domain = ambient.domain
+        self._poses = ambient.projected_poses(W)
 
     def __call__(self, t):
-        entries = self._ambient(t).reshape(-1, 3, 4)
-        return _project_se3(entries, self._W)
+        return _evaluate_curve(self, t)
+
+    def write(self, t, out, gl=False, inverse=False):
+        """Samples at ``t`` (n,) into ``out`` (n, 4, 4) or (n, 16) (``gl``: column-major)."""
+        self._poses.write(t, out, gl=gl, inverse=inverse)
 
 
 class _InverseCurve:
@@ -413,7 +433,19 @@ class _InverseCurve:
         self.domain = curve.domain
 
     def __call__(self, t):
-        return _se3_inverse(self._curve(t))
+        return _evaluate_curve(self, t)
+
+    def write(self, t, out, gl=False, inverse=False):
+        """As the inner curve's ``write``, with every sample inverted (in the same pass)."""
+        self._curve.write(t, out, gl=gl, inverse=not inverse)
+
+
+def _evaluate_curve(curve, t):
+    """``curve(t)`` for ``t`` (...) -> (..., 4, 4), through ``curve.write``."""
+    t = np.asarray(t, dtype=np.float64)
+    out = np.empty(t.shape + (4, 4))
+    curve.write(t.reshape(-1), out.reshape(-1, 4, 4))
+    return out
 
 
 def _gl_numbers(signature, args, names):

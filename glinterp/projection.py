@@ -3,6 +3,13 @@
 Belta & Kumar, "An SVD-based projection method for interpolation on SE(3)",
 IEEE Trans. Robotics and Automation 18(3), 2002; the paper's Prop. 9.1 with
 the determinant fix of ERRATA.md.
+
+The SVD defines the result. Batches are computed by the scaled Newton polar
+iteration of :mod:`glinterp._polar` (about 10x faster than batched
+``np.linalg.svd``), which reaches the same matrix to ~1e-14 where
+``det(A W) > 0`` and the matrix is well conditioned; every other matrix
+(``det <= 0``, rank-deficient or ill-conditioned, extreme scales) is handed to
+the exact SVD path, so the result equals the SVD projection everywhere.
 """
 
 import warnings
@@ -10,6 +17,7 @@ import warnings
 import numpy as np
 
 from ._checks import as_float_array, as_metric
+from ._polar import fill_periodic, periodic_buffer, rotation_factor_soa
 from .errors import GlinterpError, ProjectionWarning
 
 __all__ = ["project_so3", "project_se3"]
@@ -17,6 +25,11 @@ __all__ = ["project_so3", "project_se3"]
 # sigma_2 + det * sigma_3 below this fraction of sigma_1 means the closest
 # rotation is not unique (to working precision): warn, but still return one.
 _RANK_TOL = 1e-8
+
+# Below this many matrices one batched SVD call is cheaper than the ~60 numpy
+# calls of the Newton iteration.
+_NEWTON_MIN_BATCH = 64
+_CHUNK = 1 << 13
 
 
 def project_so3(A, W=None):
@@ -79,7 +92,42 @@ def _project_se3(A, W):
 
 
 def _project_so3(A, W):
-    M = A if W is None or _is_identity(W) else A @ W
+    M = A if W is None or _is_identity(W) else (A.reshape(-1, 3) @ W).reshape(A.shape)
+    flat = M.reshape(-1, 3, 3)
+    if len(flat) < _NEWTON_MIN_BATCH:
+        return _svd_rotations(flat).reshape(M.shape)
+    R = np.empty_like(flat)
+    rejected = _newton_rotations(flat, R)
+    if rejected.size:
+        R[rejected] = _svd_rotations(flat[rejected])
+    return R.reshape(M.shape)
+
+
+def _newton_rotations(M, out):
+    """Rotation factors of ``M`` (n, 3, 3) into ``out`` by Newton, chunk by chunk.
+
+    Returns the indices the iteration did not accept (``out`` is garbage there).
+    """
+    n = len(M)
+    chunk = min(_CHUNK, n)
+    E = periodic_buffer(chunk)
+    work = np.empty((2, 3, 3, chunk))
+    rejected = []
+    for start in range(0, n, chunk):
+        stop = min(start + chunk, n)
+        m = stop - start
+        Em, wm = (E, work) if m == chunk else (periodic_buffer(m), None)
+        Em[:3] = M[start:stop].transpose(1, 2, 0)
+        fill_periodic(Em)
+        ok, scale = rotation_factor_soa(Em, wm)
+        np.multiply(Em[:3].transpose(2, 0, 1), scale, out=out[start:stop])
+        if not ok.all():
+            rejected.append(start + np.flatnonzero(~ok))
+    return np.concatenate(rejected) if rejected else np.empty(0, dtype=np.intp)
+
+
+def _svd_rotations(M):
+    """The defining computation: ``U diag(1, 1, det(U V^T)) V^T``, warning if not unique."""
     U, S, Vt = np.linalg.svd(M)
     d = np.sign(np.linalg.det(U @ Vt))
     d = np.where(d == 0, 1.0, d)
@@ -96,7 +144,7 @@ def _warn_if_degenerate(S, d):
         warnings.warn(
             f"{count} of {bad.size} ambient matrices are rank-deficient (e.g. the linear "
             "midpoint of rotations 180 degrees apart): their closest rotation is not "
-            "unique; returned one of them", ProjectionWarning, stacklevel=4)
+            "unique; returned one of them", ProjectionWarning, stacklevel=5)
 
 
 def _is_identity(W):

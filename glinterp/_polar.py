@@ -1,0 +1,142 @@
+"""Fast rotation factor of many 3x3 matrices: scaled Newton polar iteration (internal).
+
+The closest rotation to ``M`` (Frobenius norm) is the orthogonal polar factor
+``Q = U V^T`` of ``M = U S V^T`` whenever ``det M > 0``. Newton's iteration
+
+    X_0 = M,    X_{k+1} = (g_k X_k + (g_k X_k)^{-T}) / 2
+
+converges to ``Q`` quadratically (Higham, *Functions of Matrices*, 2008, ch. 8;
+Higham & Schreiber 1990). Each singular value evolves on its own,
+``s <- (g s + 1 / (g s)) / 2``, and the singular vectors never change, so the
+limit is exactly the polar factor that the SVD path computes.
+
+Layout: structure of arrays. A chunk of ``m`` matrices is a ``(5, 3, m)``
+float64 buffer ``E`` with ``E[i, j] = X[i % 3, j]`` (rows 3, 4 repeat rows 0,
+1: "periodic" padding), so that each column of the cofactor matrix is two
+products of shifted row blocks,
+``cof[:, c] = X[1:4, c+1] X[2:5, c+2] - X[1:4, c+2] X[2:5, c+1]`` (column
+indices mod 3), with no per-matrix Python work and no ``(m, 3, 3)`` matmul
+temporaries; ``X^{-T} = cof / det``. Refreshing the padding is one contiguous
+copy of two rows.
+
+Scaling: the first ``_SCALED_STEPS`` steps use determinant scaling
+``g = |det X|^{-1/3}`` (Byers & Xu 2008), which brings the ambient samples of a
+spline of rotations (singular values roughly in [0.5, 1.5]) to ~1e-16 in four
+steps; later steps are unscaled (``g = 1``), where scaling no longer helps.
+
+Stopping criterion (free, and rigorous in exact arithmetic): after any Newton
+step every singular value is ``>= 1`` (``(x + 1/x) / 2 >= 1``), so with
+``e = max_i (s_i - 1) = ||X_k - Q||_2`` we get ``det X_k - 1 = prod(s_i) - 1 >=
+e``. The determinant is computed anyway for the inverse, so at step ``k >= 1``
+``det X_k - 1 <= _TAU`` proves ``||X_k - Q||_2 <= _TAU`` and the next step
+``||X_{k+1} - Q||_2 <= e^2 / 2 <= _TAU^2 / 2 = 5e-17``: below rounding, so
+the result is as accurate as the SVD's (~1e-15). ``_TAU = 1e-6`` would save
+a step on a few chunks but leaves up to ~1e-12 of non-orthogonality; 1e-8
+costs ~4% on the paper's curves and gives orthogonality to ~1e-15.
+A chunk stops after the step at which every matrix passed; a matrix that has
+not passed after ``_MAX_STEPS`` steps is reported as not converged.
+
+Not converged, or excluded up front, and left to the caller's exact SVD path:
+``det M <= 0`` (the closest rotation is then not the polar factor: it needs the
+determinant fix), ``det M`` not a normal float (scales beyond ~1e+-100), and
+ill-conditioned ``M``: with one scaled step then unscaled ones, passing within
+``_MAX_STEPS`` implies ``cond(M) <~ 1e5``, far from the ``1e-8`` rank tolerance
+of the warning, so no matrix accepted here ever needs a ProjectionWarning.
+"""
+
+import numpy as np
+
+__all__ = ["rotation_factor_soa", "periodic_buffer", "fill_periodic"]
+
+_TAU = 1e-8
+_SCALED_STEPS = 1
+_MAX_STEPS = 8
+# det M must be a normal float, well inside the range, so that cof / det and
+# |det|^(-1/3) neither overflow nor lose digits to subnormals.
+_DET_MIN = 1e-290
+_DET_MAX = 1e290
+
+
+def periodic_buffer(m):
+    """An uninitialized ``(5, 3, m)`` float64 buffer for :func:`rotation_factor_soa`."""
+    return np.empty((5, 3, m))
+
+
+def fill_periodic(E):
+    """Copy rows 0, 1 of ``E`` into rows 3, 4, so that ``E[i] = E[i % 3]``."""
+    E[3:5] = E[0:2]
+
+
+def rotation_factor_soa(E, work=None):
+    """Replace the matrices in ``E[:3]`` by their rotation factors times ``2^k``, in place.
+
+    Parameters
+    ----------
+    E : ndarray, shape (5, 3, m), float64, C-contiguous
+        Periodic buffer (see module docstring) holding ``m`` finite matrices
+        ``X = E[:3]``, one per last index.
+    work : ndarray, shape (2, 3, 3, m), optional
+        Scratch space, reused across calls to avoid allocation.
+
+    Returns
+    -------
+    ok : ndarray of bool, shape (m,)
+        Where True, ``E[:3] * inv_scale`` is the closest rotation (the polar
+        factor) to within ~1e-12. Where False the input was excluded or did
+        not converge; those entries hold finite garbage and must be computed
+        by the exact SVD path from the original input.
+    inv_scale : float
+        A power of two (so multiplying by it is exact): the iterates are kept
+        as ``Y_k = c_k X_k`` with ``c_{k+1} = 2 c_k`` because then the unscaled
+        step ``Y <- Y + c^2 cof(Y) / det(Y)`` needs one product and one sum per
+        entry instead of two products and a sum.
+    """
+    m = E.shape[-1]
+    if work is None:
+        work = np.empty((2, 3, 3, m))
+    cof, tmp = work[0], work[1]
+    Y = E[:3]
+    det = _cofactors_and_det(E, cof, tmp)
+    ok = (det > _DET_MIN) & (det < _DET_MAX)
+    if not ok.all():
+        _neutralize(E, cof, det, ~ok)
+    # Step 0, determinant-scaled, g = det^(-1/3):
+    # Y_1 = 2 X_1 = g X_0 + cof / (g det).
+    root = np.cbrt(det)
+    np.multiply(Y, 1.0 / root, out=Y)
+    np.multiply(cof, root / det, out=cof)
+    Y += cof
+    fill_periodic(E)
+    c = 2.0
+    for step in range(1, _MAX_STEPS):
+        det = _cofactors_and_det(E, cof, tmp)
+        excess = det * (1.0 / c ** 3) - 1.0     # det(X_k) - 1 >= ||X_k - Q||_2
+        last = excess.max() <= _TAU or step == _MAX_STEPS - 1
+        # Unscaled step: Y_{k+1} = 2 c X_{k+1} = Y + c^2 cof(Y) / det(Y).
+        np.multiply(cof, (c * c) / det, out=cof)
+        Y += cof
+        c *= 2.0
+        if last:
+            ok &= excess <= _TAU
+            break
+        fill_periodic(E)
+    return ok, 1.0 / c
+
+
+def _cofactors_and_det(E, cof, tmp):
+    """``cof`` <- cofactor matrix of ``E[:3]``; returns ``det``, shape (m,)."""
+    for c, c1, c2 in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.multiply(E[1:4, c1], E[2:5, c2], out=cof[:, c])
+        np.multiply(E[1:4, c2], E[2:5, c1], out=tmp[:, c])
+    cof -= tmp
+    # Laplace expansion along row 0: det X = sum_c X[0, c] cof[0, c].
+    row = np.multiply(E[0], cof[0], out=tmp[0])
+    return row[0] + row[1] + row[2]
+
+
+def _neutralize(E, cof, det, bad):
+    """Make excluded matrices the identity, so they iterate harmlessly."""
+    eye = np.eye(3)
+    E[:3, :, bad] = eye[:, :, None]
+    cof[:, :, bad] = eye[:, :, None]
+    det[bad] = 1.0
