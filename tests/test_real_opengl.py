@@ -325,9 +325,12 @@ def test_core_profile_context_is_a_clear_error(egl_ctx):
     """moderngl's core-profile context has no glMultMatrixd: GL_INVALID_OPERATION
     is turned into an error that says so."""
     ggl.make_current(glinterp.paper_interpolator())
-    with egl_ctx:
-        with pytest.raises(ggl.GLContextError, match="core profile"):
-            ggl.IglMultInterpolated(0.5)
+    # Make it current and leave it so: the session's screenshot tests expect it
+    # current, and `with egl_ctx:` would release it on exit (glcontext does).
+    egl_ctx.__enter__()
+    with pytest.raises(ggl.GLContextError, match="core profile"):
+        ggl.IglMultInterpolated(0.5)
+    assert egl_ctx.error == "GL_NO_ERROR"  # PyOpenGL's check consumed the GL error
 
 
 # ----------------------------------------------------------------------
