@@ -56,7 +56,7 @@ def rotation(angle, x, y, z):
     axis = np.array([as_scalar(x, "x"), as_scalar(y, "y"), as_scalar(z, "z")])
     norm = np.linalg.norm(axis)
     if norm == 0.0 or not np.isfinite(norm):
-        raise GlinterpError(f"rotation axis (x, y, z) must be non-zero and finite, got {tuple(axis)}")
+        raise GlinterpError(f"rotation axis (x, y, z) must be non-zero and finite, got {tuple(axis.tolist())}")
     a = axis / norm
     radians = np.deg2rad(angle)
     c, s = np.cos(radians), np.sin(radians)
@@ -93,7 +93,7 @@ def look_at(eye, center, up):
     forward = center - eye
     distance = np.linalg.norm(forward)
     if distance <= _DEGENERATE * max(np.linalg.norm(eye), np.linalg.norm(center), 1.0):
-        raise GlinterpError(f"gluLookAt: eye and center must differ, both are {tuple(eye)}")
+        raise GlinterpError(f"gluLookAt: eye and center must differ, both are {tuple(eye.tolist())}")
     forward /= distance
     up_norm = np.linalg.norm(up)
     if up_norm == 0.0:
@@ -101,8 +101,8 @@ def look_at(eye, center, up):
     side = np.cross(forward, up)
     side_norm = np.linalg.norm(side)
     if side_norm <= _DEGENERATE * up_norm:
-        raise GlinterpError(f"gluLookAt: up {tuple(up)} must not be parallel to the view "
-                            f"direction center - eye = {tuple(center - eye)}")
+        raise GlinterpError(f"gluLookAt: up {tuple(up.tolist())} must not be parallel to the view "
+                            f"direction center - eye = {tuple((center - eye).tolist())}")
     side /= side_norm
     true_up = np.cross(side, forward)
     out = np.eye(4)
