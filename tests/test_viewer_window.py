@@ -1,12 +1,13 @@
 """The real glfw window under Xvfb (pytest-xvfb provides the display).
 
-The window runs in a child process (this very file run as a script): a GLX
-window context and the session's standalone EGL context (``egl_ctx``) cannot
-share one process with Mesa (glXMakeCurrent fails with BadAccess and the X
-error aborts the process). The child opens the viewer, renders frames, sends
-keys and mouse events through the very callbacks glfw calls, saves
+The main test runs the window in a child process (this very file run as a
+script), a clean process as a user's: it opens the viewer, renders frames,
+sends keys and mouse events through the very callbacks glfw calls, saves
 screenshots and reports what happened as JSON; the test checks it all and
-reads the screenshots back.
+reads the screenshots back. A second test opens the window inside the pytest
+process, next to the session's EGL context: with Mesa, glXMakeCurrent fails
+(BadAccess, aborting the process) while an EGL context is current, so the
+viewer takes it off the thread for the window's lifetime and restores it.
 """
 
 import json
@@ -211,6 +212,35 @@ def test_real_window_keys_mouse_resize_live_reload_and_screenshots(display, tmp_
         image = image.astype(int)
         return ((image[..., 2] > 150) & (image[..., 2] > image[..., 0] + 60)).sum()
     assert blue(playing) > 50 and blue(first) == 0
+
+
+def test_window_in_the_same_process_as_the_egl_context_and_egl_keeps_working(display, egl_ctx, tmp_path):
+    import glfw
+    from conftest import gl_unavailable
+    from test_render_paper import dark_mask, red_mask
+    from viewer.geometry import Settings
+    from viewer.headless import render_scene
+    from viewer.scene import paper_scene
+    from viewer.window import Viewer, WindowUnavailable
+
+    before, _ = render_scene(egl_ctx, paper_scene(), Settings(11), size=(320, 240))
+    try:
+        viewer = Viewer(paper_scene(), Settings(11), size=(320, 240), screenshot_dir=tmp_path, visible=False)
+    except WindowUnavailable as exc:
+        gl_unavailable(f"glfw could not open a window: {exc}")
+    try:
+        viewer.run(max_frames=2)
+        viewer.on_key(viewer.window, glfw.KEY_2, 0, glfw.PRESS, 0)      # cardinal
+        viewer.on_key(viewer.window, glfw.KEY_MINUS, 0, glfw.PRESS, 0)
+        viewer.run(max_frames=4)
+        assert (viewer.method, viewer.settings.samples) == ("cardinal", 10)
+        shot = viewer.screenshot()
+        assert red_mask(shot).sum() > 100 and dark_mask(shot).sum() > 100
+    finally:
+        viewer.close()
+    after, _ = render_scene(egl_ctx, paper_scene(), Settings(11), size=(320, 240))
+    assert egl_ctx.error == "GL_NO_ERROR"
+    assert np.array_equal(before, after)
 
 
 def test_glinterp_show_opens_and_closes_the_window(display, tmp_path):

@@ -81,13 +81,19 @@ class Viewer:
         import moderngl
         self._glfw = glfw
         self.stream = stream or sys.stdout
-        self.window = _open_window(glfw, size, visible)
+        self._egl = _ReleasedEGLContext()
+        try:
+            self.window = _open_window(glfw, size, visible)
+        except WindowUnavailable:
+            self._egl.restore()
+            raise
         try:
             self.ctx = moderngl.create_context(require=330)
             self.renderer = Renderer(self.ctx)
         except Exception as exc:
             glfw.destroy_window(self.window)
             glfw.terminate()
+            self._egl.restore()
             raise WindowUnavailable(f"the window has no usable OpenGL 3.3 core context ({exc})") from None
         self.scene = scene
         self.settings = settings
@@ -330,6 +336,43 @@ class Viewer:
         self._glfw.destroy_window(self.window)
         self._glfw.terminate()
         self.window = None
+        self._egl.restore()
+
+
+class _ReleasedEGLContext:
+    """Takes the caller's current EGL context off this thread while the window lives.
+
+    With Mesa, glXMakeCurrent fails (BadAccess, an X error that aborts the
+    process) while a standalone EGL context - e.g. from ``glinterp render``'s
+    code or a test fixture - is current on the same thread. This releases it
+    and :meth:`restore` makes it current again, so both can share a process.
+    Does nothing when libEGL is not loaded or no EGL context is current.
+    """
+
+    def __init__(self):
+        self._egl = self._saved = None
+        try:
+            import ctypes
+            import os
+            egl = ctypes.CDLL("libEGL.so.1", mode=getattr(os, "RTLD_NOLOAD", 0) | ctypes.RTLD_GLOBAL)
+        except (OSError, AttributeError):
+            return   # libEGL not loaded: nobody holds an EGL context
+        for name in ("eglGetCurrentDisplay", "eglGetCurrentContext", "eglGetCurrentSurface"):
+            getattr(egl, name).restype = ctypes.c_void_p
+        egl.eglGetCurrentSurface.argtypes = [ctypes.c_int]
+        egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+        egl.eglMakeCurrent.restype = ctypes.c_uint
+        display, context = egl.eglGetCurrentDisplay(), egl.eglGetCurrentContext()
+        if not display or not context:
+            return
+        draw, read = egl.eglGetCurrentSurface(0x3059), egl.eglGetCurrentSurface(0x305A)   # EGL_DRAW, EGL_READ
+        if egl.eglMakeCurrent(display, None, None, None):
+            self._egl, self._saved = egl, (display, draw, read, context)
+
+    def restore(self):
+        if self._saved is not None:
+            self._egl.eglMakeCurrent(*self._saved)
+            self._saved = None
 
 
 def _open_window(glfw, size, visible):
