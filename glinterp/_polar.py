@@ -36,12 +36,20 @@ costs ~4% on the paper's curves and gives orthogonality to ~1e-15.
 A chunk stops after the step at which every matrix passed; a matrix that has
 not passed after ``_MAX_STEPS`` steps is reported as not converged.
 
-Not converged, or excluded up front, and left to the caller's exact SVD path:
-``det M <= 0`` (the closest rotation is then not the polar factor: it needs the
-determinant fix), ``det M`` not a normal float (scales beyond ~1e+-100), and
-ill-conditioned ``M``: with one scaled step then unscaled ones, passing within
-``_MAX_STEPS`` implies ``cond(M) <~ 1e5``, far from the ``1e-8`` rank tolerance
-of the warning, so no matrix accepted here ever needs a ProjectionWarning.
+Excluded up front, and left to the caller's exact SVD path: ``det M <= 0``
+(the closest rotation is then not the polar factor: it needs the determinant
+fix), ``det M`` not a normal float (scales beyond ~1e+-100), and
+ill-conditioned ``M``: accepted only if ``||M||_F^3 / det M <= _COND_MAX``,
+which bounds ``cond_2(M) = s_1 / s_3 <= ||M||_F s_1 s_2 / det M <=
+||M||_F^3 / det M``. This screen matters twice: the determinant that the
+stopping test reads is only accurate to ~eps * ||X||_F^3 / det X, so on a
+nearly singular input it can be wildly wrong and pass the test falsely;
+with ``cond <= 1e6`` its relative error stays below ~1e-7 on every iterate
+and is ~1e-15 near convergence. And it keeps every accepted matrix far from
+the ``1e-8`` rank tolerance of the ProjectionWarning, so no matrix accepted
+here ever needs one. Accepted matrices that have not passed the stopping
+test after ``_MAX_STEPS`` steps are rejected too (none on the inputs tested;
+the bound makes six enough for ``cond <= 1e6`` in practice).
 """
 
 import numpy as np
@@ -55,6 +63,7 @@ _MAX_STEPS = 8
 # |det|^(-1/3) neither overflow nor lose digits to subnormals.
 _DET_MIN = 1e-290
 _DET_MAX = 1e290
+_COND_MAX = 1e6
 
 
 def periodic_buffer(m):
@@ -96,8 +105,7 @@ def rotation_factor_soa(E, work=None):
         work = np.empty((2, 3, 3, m))
     cof, tmp = work[0], work[1]
     Y = E[:3]
-    det = _cofactors_and_det(E, cof, tmp)
-    ok = (det > _DET_MIN) & (det < _DET_MAX)
+    ok, det = _screen(E, cof, tmp)
     if not ok.all():
         _neutralize(E, cof, det, ~ok)
     # Step 0, determinant-scaled, g = det^(-1/3):
@@ -121,6 +129,20 @@ def rotation_factor_soa(E, work=None):
             break
         fill_periodic(E)
     return ok, 1.0 / c
+
+
+def _screen(E, cof, tmp):
+    """Cofactors and determinants of the inputs, and which ones to iterate on.
+
+    Extreme scales overflow here (and only here): those matrices are rejected,
+    so the floating-point warnings are expected and silenced.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        det = _cofactors_and_det(E, cof, tmp)
+        squares = np.multiply(E[:3], E[:3], out=tmp).reshape(9, -1).sum(axis=0)
+        frobenius_cubed = squares * np.sqrt(squares)
+        ok = (det > _DET_MIN) & (det < _DET_MAX) & (frobenius_cubed <= _COND_MAX * det)
+    return ok, det
 
 
 def _cofactors_and_det(E, cof, tmp):

@@ -418,7 +418,11 @@ class _ProjectedCurve:
         self._poses = ambient.projected_poses(W)
 
     def __call__(self, t):
-        return _evaluate_curve(self, t)
+        """Samples at ``t`` (...) -> (..., 4, 4)."""
+        t = np.asarray(t, dtype=np.float64)
+        out = np.empty(t.shape + (4, 4))
+        self.write(t.reshape(-1), out.reshape(-1, 4, 4))
+        return out
 
     def write(self, t, out, gl=False, inverse=False):
         """Samples at ``t`` (n,) into ``out`` (n, 4, 4) or (n, 16) (``gl``: column-major)."""
@@ -432,20 +436,11 @@ class _InverseCurve:
         self._curve = curve
         self.domain = curve.domain
 
-    def __call__(self, t):
-        return _evaluate_curve(self, t)
+    __call__ = _ProjectedCurve.__call__   # the same evaluation, through self.write
 
     def write(self, t, out, gl=False, inverse=False):
         """As the inner curve's ``write``, with every sample inverted (in the same pass)."""
         self._curve.write(t, out, gl=gl, inverse=not inverse)
-
-
-def _evaluate_curve(curve, t):
-    """``curve(t)`` for ``t`` (...) -> (..., 4, 4), through ``curve.write``."""
-    t = np.asarray(t, dtype=np.float64)
-    out = np.empty(t.shape + (4, 4))
-    curve.write(t.reshape(-1), out.reshape(-1, 4, 4))
-    return out
 
 
 def _gl_numbers(signature, args, names):
