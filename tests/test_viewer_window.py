@@ -236,11 +236,63 @@ def test_window_in_the_same_process_as_the_egl_context_and_egl_keeps_working(dis
         assert (viewer.method, viewer.settings.samples) == ("cardinal", 10)
         shot = viewer.screenshot()
         assert red_mask(shot).sum() > 100 and dark_mask(shot).sum() > 100
+        # Minimized: S explains instead of failing inside the glfw callback.
+        viewer.on_framebuffer_size(viewer.window, 0, 0)
+        viewer.on_key(viewer.window, glfw.KEY_S, 0, glfw.PRESS, 0)
+        viewer.frame()
+        assert list(tmp_path.glob("*.png")) == []
     finally:
         viewer.close()
     after, _ = render_scene(egl_ctx, paper_scene(), Settings(11), size=(320, 240))
     assert egl_ctx.error == "GL_NO_ERROR"
     assert np.array_equal(before, after)
+
+
+def test_c_flies_the_camera_along_the_scenes_camera_path(display, tmp_path):
+    import glfw
+    from conftest import gl_unavailable
+    from viewer.geometry import Settings
+    from viewer.scene import load_scene
+    from viewer.window import FLIGHT_SECONDS, Viewer, WindowUnavailable
+
+    scene = load_scene(Path(__file__).parents[1] / "examples" / "scenes" / "camera_flythrough.py")
+    path = scene.camera_paths[0]
+    messages = __import__("io").StringIO()
+    try:
+        viewer = Viewer(scene, Settings(21), size=(320, 240), visible=False, stream=messages)
+    except WindowUnavailable as exc:
+        gl_unavailable(f"glfw could not open a window: {exc}")
+    try:
+        orbit_view = viewer.matrices()[0]
+        viewer.on_key(viewer.window, glfw.KEY_C, 0, glfw.PRESS, 0)
+        assert viewer.flying and "flying" in viewer.title()
+        viewer.frame(seconds=FLIGHT_SECONDS / 2)
+        start, end = path.domain
+        view = viewer.matrices()[0]
+        assert np.allclose(view, path.IgluLookAt(start + 0.5 * (end - start)))
+        assert not np.allclose(view, orbit_view)
+        viewer.frame(seconds=FLIGHT_SECONDS)            # the flight ends, the orbit camera is back
+        assert not viewer.flying and np.allclose(viewer.matrices()[0], orbit_view)
+    finally:
+        viewer.close()
+
+
+def test_c_without_a_camera_path_says_how_to_make_one(display):
+    import glfw
+    import io
+    from conftest import gl_unavailable
+    from viewer.scene import paper_scene
+    from viewer.window import Viewer, WindowUnavailable
+    messages = io.StringIO()
+    try:
+        viewer = Viewer(paper_scene(), size=(160, 120), visible=False, stream=messages)
+    except WindowUnavailable as exc:
+        gl_unavailable(f"glfw could not open a window: {exc}")
+    try:
+        viewer.on_key(viewer.window, glfw.KEY_C, 0, glfw.PRESS, 0)
+        assert not viewer.flying and "IgluLookAt" in messages.getvalue()
+    finally:
+        viewer.close()
 
 
 def test_glinterp_show_opens_and_closes_the_window(display, tmp_path):

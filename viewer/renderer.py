@@ -7,6 +7,7 @@ line strips widened by a geometry shader, camera paths with small camera
 markers, and the moving cube.
 """
 
+import moderngl
 import numpy as np
 
 import glinterp
@@ -123,7 +124,6 @@ class _LineStrips:
         self._ranges = ranges
 
     def draw(self):
-        import moderngl
         for first, count in self._ranges:
             self._vao.render(moderngl.LINE_STRIP, vertices=int(count), first=int(first))
 
@@ -183,7 +183,6 @@ class Renderer:
         size : (width, height)
             The framebuffer size in pixels.
         """
-        import moderngl
         ctx, style = self.ctx, self.style
         ctx.viewport = (0, 0, int(size[0]), int(size[1]))
         ctx.clear(*style.background, 1.0, depth=1.0)

@@ -198,8 +198,10 @@ class Viewer:
             self.flying = False
             self._frame_camera()
         elif key == glfw.KEY_S and action == glfw.PRESS:
-            path = self.save_screenshot()
-            print(f"glinterp: saved {path}", file=self.stream)
+            if 0 in self.framebuffer_size:
+                print("glinterp: the window is minimized: no screenshot", file=self.stream)
+            else:
+                print(f"glinterp: saved {self.save_screenshot()}", file=self.stream)
         elif key in (glfw.KEY_H, glfw.KEY_F1) and action == glfw.PRESS:
             print(HELP, file=self.stream)
         elif key in (glfw.KEY_ESCAPE, glfw.KEY_Q):
