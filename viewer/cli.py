@@ -83,6 +83,7 @@ def build_parser():
     render.add_argument("out", metavar="OUT.png", help="output PNG (a .gif with --gif)")
     render.add_argument("--scene", metavar="FILE", help="scene file (.py); default: the paper's example")
     _add_settings(render)
+    render.set_defaults(subparser=render)
     render.add_argument("--gif", action="store_true",
                         help="write an animated GIF of a cube moving along each curve instead (OUT must end in .gif)")
     return parser
@@ -96,7 +97,7 @@ def main(argv=None):
         argv = ["view", *argv]     # `glinterp [SCENE] [options]` means `glinterp view ...`
     args = parser.parse_args(argv)
     if args.command == "render":
-        _check_output(parser, args)
+        _check_output(args.subparser, args)
     try:
         return _view(args) if args.command == "view" else _render(args)
     except SceneError as exc:
