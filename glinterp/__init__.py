@@ -14,6 +14,8 @@ Modules, one concept each:
 - :mod:`glinterp.glmatrix`: OpenGL/GLU matrices, column-major conversion
 - :mod:`glinterp.interpolator`: the :class:`Interpolator`
 - :mod:`glinterp.paper`: the paper's example keyframes
+- :mod:`glinterp.gl`: module-level drop-in calls on a current interpolator, for
+  PyOpenGL-style programs (import it explicitly: ``from glinterp.gl import *``)
 - :mod:`glinterp.errors`: :class:`GlinterpError`, :class:`ProjectionWarning`
 """
 
