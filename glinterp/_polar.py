@@ -19,10 +19,15 @@ indices mod 3), with no per-matrix Python work and no ``(m, 3, 3)`` matmul
 temporaries; ``X^{-T} = cof / det``. Refreshing the padding is one contiguous
 copy of two rows.
 
-Scaling: the first ``_SCALED_STEPS`` steps use determinant scaling
-``g = |det X|^{-1/3}`` (Byers & Xu 2008), which brings the ambient samples of a
-spline of rotations (singular values roughly in [0.5, 1.5]) to ~1e-16 in four
-steps; later steps are unscaled (``g = 1``), where scaling no longer helps.
+Scaling: step 0 uses Frobenius scaling ``g = (||X^-1||_F / ||X||_F)^(1/2)``
+(Higham 1986; ``||X||_F`` comes free from the screening below, ``||X^-1||_F =
+||cof||_F / det`` costs one more pass), step 1 determinant scaling
+``g = det(X)^(-1/3)`` (Byers & Xu 2008), later steps none (``g = 1``), where
+scaling no longer helps. Simulated on the singular values of the paper's
+ambient curves (natural, cardinal: 0.68 .. 1.01; Bezier: 0.125 .. 1): scaling
+only step 0 needs 5 (Bezier 7) cofactor evaluations to pass the stopping test
+below, determinant scaling on steps 0 and 1 needs 4 (6), this plan 4 (5);
+scaling a third step gains nothing.
 
 Stopping criterion (free, and rigorous in exact arithmetic): after any Newton
 step every singular value is ``>= 1`` (``(x + 1/x) / 2 >= 1``), so with
@@ -54,15 +59,16 @@ the bound makes six enough for ``cond <= 1e6`` in practice).
 
 import numpy as np
 
-__all__ = ["rotation_factor_soa", "periodic_buffer", "fill_periodic"]
+__all__ = ["rotation_factor_soa", "periodic_buffer"]
 
 _TAU = 1e-8
-_SCALED_STEPS = 1
+_SCALED_STEPS = 2
 _MAX_STEPS = 8
-# det M must be a normal float, well inside the range, so that cof / det and
-# |det|^(-1/3) neither overflow nor lose digits to subnormals.
-_DET_MIN = 1e-290
-_DET_MAX = 1e290
+# det M must lie well inside the float range, so that ||cof M||_F^2 (~det^(4/3)
+# for a well-conditioned M) and cof / det neither overflow nor underflow:
+# matrices of scale beyond ~1e+-50 go to the SVD.
+_DET_MIN = 1e-150
+_DET_MAX = 1e150
 _COND_MAX = 1e6
 
 
@@ -83,7 +89,9 @@ def rotation_factor_soa(E, work=None):
     ----------
     E : ndarray, shape (5, 3, m), float64, C-contiguous
         Periodic buffer (see module docstring) holding ``m`` finite matrices
-        ``X = E[:3]``, one per last index.
+        ``X = E[:3]``, one per last index; the padding rows ``E[3:]`` are
+        filled here (so a caller evaluating curves straight into ``E``
+        computes 9 rows, not 15).
     work : ndarray, shape (2, 3, 3, m), optional
         Scratch space, reused across calls to avoid allocation.
 
@@ -105,30 +113,47 @@ def rotation_factor_soa(E, work=None):
         work = np.empty((2, 3, 3, m))
     cof, tmp = work[0], work[1]
     Y = E[:3]
-    ok, det = _screen(E, cof, tmp)
+    fill_periodic(E)
+    ok, det, squares = _screen(E, cof, tmp)
     if not ok.all():
         _neutralize(E, cof, det, ~ok)
-    # Step 0, determinant-scaled, g = det^(-1/3):
-    # Y_1 = 2 X_1 = g X_0 + cof / (g det).
-    root = np.cbrt(det)
-    np.multiply(Y, 1.0 / root, out=Y)
-    np.multiply(cof, root / det, out=cof)
-    Y += cof
+        squares[~ok] = 3.0
+    # Step 0, Frobenius-scaled: g = (||X^-1||_F / ||X||_F)^(1/2), ||X^-1||_F = ||cof||_F / det.
+    cof_squares = np.einsum("ijm,ijm->m", cof, cof)
+    _scaled_step(Y, cof, det, np.sqrt(np.sqrt(cof_squares / squares) / det))
     fill_periodic(E)
     c = 2.0
     for step in range(1, _MAX_STEPS):
         det = _cofactors_and_det(E, cof, tmp)
         excess = det * (1.0 / c ** 3) - 1.0     # det(X_k) - 1 >= ||X_k - Q||_2
         last = excess.max() <= _TAU or step == _MAX_STEPS - 1
-        # Unscaled step: Y_{k+1} = 2 c X_{k+1} = Y + c^2 cof(Y) / det(Y).
-        np.multiply(cof, (c * c) / det, out=cof)
-        Y += cof
-        c *= 2.0
+        if step < _SCALED_STEPS and not last:
+            _scaled_step(Y, cof, det)
+            c = 2.0
+        else:
+            # Unscaled step: Y_{k+1} = 2 c X_{k+1} = Y + c^2 cof(Y) / det(Y).
+            np.multiply(cof, (c * c) / det, out=cof)
+            Y += cof
+            c *= 2.0
         if last:
             ok &= excess <= _TAU
             break
         fill_periodic(E)
     return ok, 1.0 / c
+
+
+def _scaled_step(Y, cof, det, g=None):
+    """Scaled step in place: ``Y <- 2 X_{k+1} = g X + cof(X) / (g det X)``.
+
+    ``g`` (m,) defaults to determinant scaling ``det^(-1/3)``, which is
+    invariant under ``Y = c X`` (``g`` absorbs ``c``), so it works on any
+    ``Y_k``; an explicit ``g`` is for ``Y = X`` (step 0).
+    """
+    if g is None:
+        g = 1.0 / np.cbrt(det)
+    np.multiply(Y, g, out=Y)
+    np.multiply(cof, 1.0 / (g * det), out=cof)
+    Y += cof
 
 
 def _screen(E, cof, tmp):
@@ -139,10 +164,10 @@ def _screen(E, cof, tmp):
     """
     with np.errstate(over="ignore", invalid="ignore"):
         det = _cofactors_and_det(E, cof, tmp)
-        squares = np.multiply(E[:3], E[:3], out=tmp).reshape(9, -1).sum(axis=0)
+        squares = np.einsum("ijm,ijm->m", E[:3], E[:3])
         frobenius_cubed = squares * np.sqrt(squares)
         ok = (det > _DET_MIN) & (det < _DET_MAX) & (frobenius_cubed <= _COND_MAX * det)
-    return ok, det
+    return ok, det, squares
 
 
 def _cofactors_and_det(E, cof, tmp):

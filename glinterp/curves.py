@@ -166,8 +166,8 @@ class BezierCurve:
 
     def projected_poses(self, W):
         """The fast evaluate-and-project path under metric ``W``: a :class:`_FastPoses`."""
-        rows = _projection_rows(self._values[None], W)[0]      # (K, 18)
-        rows_t = np.ascontiguousarray(rows.T)                  # (18, K)
+        rows = _projection_rows(self._values[None], W)[0]      # (K, 12)
+        rows_t = np.ascontiguousarray(rows.T)                  # (12, K)
 
         def rows_into(t, out):
             np.matmul(rows_t, self._weights(t), out=out)
@@ -253,25 +253,26 @@ class GeodesicCurve:
 # The fast path: piecewise evaluation into structure-of-arrays rows, projection
 # in place, and the output writer.
 
-# Row layouts of the evaluated chunk. Projected: rows 0..14 are the periodic
-# (5, 3) buffer of glinterp._polar (rotation rows 0, 1, 2, 0, 1, already times
-# W), rows 15..17 the translation. Rigid: rows 0..8 the rotation, 9..11 the
+# Row layouts of the evaluated chunk. Projected: rows 0..2 the translation,
+# rows 3..17 the periodic (5, 3) buffer of glinterp._polar, of which the curve
+# evaluates rows 3..11 (the rotation block, already times W) and the Newton
+# kernel fills the padding 12..17. Rigid: rows 0..8 the rotation, 9..11 the
 # translation.
 _PROJECTED_ROWS = 18
 _RIGID_ROWS = 12
+_EVALUATED_ROWS = 12
 
 
 def _projection_rows(c, W):
-    """Ambient 3x4 entries ``c`` (..., 12) -> projection rows (..., 18).
+    """Ambient 3x4 entries ``c`` (..., 12) -> rows (..., 12): translation, rotation times W.
 
     The rotation block is multiplied by ``W`` here: every curve is linear in
     its key values, so the curve of ``A_k W`` is the curve of ``A_k`` times
     ``W``, and the projection under ``W`` is the rotation factor of ``A W``.
     """
     blocks = c.reshape(c.shape[:-1] + (3, 4))
-    rotation = blocks[..., :3] @ W
-    periodic = rotation[..., [0, 1, 2, 0, 1], :].reshape(c.shape[:-1] + (15,))
-    return np.concatenate([periodic, blocks[..., 3]], axis=-1)
+    rotation = (blocks[..., :3] @ W).reshape(c.shape[:-1] + (9,))
+    return np.concatenate([blocks[..., 3], rotation], axis=-1)
 
 
 def _ppoly_poses(curve, W):
@@ -390,7 +391,8 @@ class _FastPoses:
         self._rows_into = rows_into
         self._rows = rows
         self._exact = exact
-        self._translation_row = 15 if rows == _PROJECTED_ROWS else 9
+        projected = rows == _PROJECTED_ROWS
+        self._translation_row, self._rotation_row = (0, 3) if projected else (9, 0)
         self._placements = {}
 
     def write(self, t, out, gl=False, inverse=False):
@@ -418,10 +420,10 @@ class _FastPoses:
             stop = min(start + chunk, n)
             m = stop - start
             Vm, wm = (V, work) if m == chunk else (np.empty((self._rows, m)), None)
-            self._rows_into(t[start:stop], Vm)
+            self._rows_into(t[start:stop], Vm[:_EVALUATED_ROWS])
             scale = 1.0
             if self._rows == _PROJECTED_ROWS:
-                ok, scale = rotation_factor_soa(Vm[:15].reshape(5, 3, m), wm)
+                ok, scale = rotation_factor_soa(Vm[3:].reshape(5, 3, m), wm)
                 if not ok.all():
                     rejected.append(start + np.flatnonzero(~ok))
             if inverse:
@@ -441,9 +443,9 @@ class _FastPoses:
             flat[bad] = (np.swapaxes(poses, -1, -2) if gl else poses).reshape(-1, 16)
 
     def _invert_translation(self, V, scale):
-        """Replace the translation rows by ``-R^T p`` (``R = scale * V[:9]``)."""
+        """Replace the translation rows by ``-R^T p`` (``R = scale *`` the rotation rows)."""
         m = V.shape[1]
-        R = V[:9].reshape(3, 3, m)
+        R = V[self._rotation_row:self._rotation_row + 9].reshape(3, 3, m)
         p = V[self._translation_row:self._translation_row + 3]
         q = np.einsum("ijm,im->jm", R, p)
         np.multiply(q, -scale, out=p)
@@ -457,7 +459,7 @@ class _FastPoses:
         """
         def column(a, b):          # where entry (a, b) of the pose goes
             return 4 * b + a if gl else 4 * a + b
-        rotation = [(3 * j + i if inverse else 3 * i + j, column(i, j))
+        rotation = [(self._rotation_row + (3 * j + i if inverse else 3 * i + j), column(i, j))
                     for i in range(3) for j in range(3)]
         translation = [(self._translation_row + i, column(i, 3)) for i in range(3)]
         constants = [(column(3, j), 0.0) for j in range(3)] + [(column(3, 3), 1.0)]

@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 
 from ._checks import as_float_array, as_metric
-from ._polar import fill_periodic, periodic_buffer, rotation_factor_soa
+from ._polar import periodic_buffer, rotation_factor_soa
 from .errors import GlinterpError, ProjectionWarning
 
 __all__ = ["project_so3", "project_se3"]
@@ -118,7 +118,6 @@ def _newton_rotations(M, out):
         m = stop - start
         Em, wm = (E, work) if m == chunk else (periodic_buffer(m), None)
         Em[:3] = M[start:stop].transpose(1, 2, 0)
-        fill_periodic(Em)
         ok, scale = rotation_factor_soa(Em, wm)
         np.multiply(Em[:3].transpose(2, 0, 1), scale, out=out[start:stop])
         if not ok.all():
