@@ -7,7 +7,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglu1-mesa xvfb xauth)
+# glfw's wheel bundles GLFW itself, which loads the X11 client libraries at run time.
+packages=(libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libglu1-mesa xvfb xauth
+          libx11-6 libxrandr2 libxinerama1 libxcursor1 libxi6 libxxf86vm1 libxkbcommon0)
+python="${PYTHON:-python3}"
+# Debian's own python3 ships venv and ensurepip separately.
+"$python" -c "import venv, ensurepip" 2>/dev/null || packages+=(python3-venv)
 missing=()
 for package in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "ok installed" || missing+=("$package")
@@ -19,7 +24,6 @@ if ((${#missing[@]})); then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-python="${PYTHON:-python3}"
 echo "setup: creating a fresh virtual environment in .venv with $("$python" --version)"
 "$python" -m venv --clear .venv
 .venv/bin/python -m pip install -q --upgrade pip
