@@ -47,16 +47,18 @@ FRAME_MS = 1000.0 / 60.0
 # ----------------------------------------------------------------------------
 # Timing
 
-def best_ms(function, repeats, budget_s=3.0):
-    """Best wall time of ``function()`` in ms over ``repeats`` runs (fewer if slow)."""
+def best_ms(function, repeats, budget_s=0.75, max_repeats=40):
+    """Best wall time of ``function()`` in ms: at least ``repeats`` runs, and more
+    (up to ``max_repeats``) while within ``budget_s``. Other processes on a shared
+    machine only ever add time, so the minimum is the least noisy estimate."""
     best = np.inf
     start = time.perf_counter()
-    for _ in range(repeats):
+    count = 0
+    while count < repeats or (count < max_repeats and time.perf_counter() - start < budget_s):
         t0 = time.perf_counter()
         function()
         best = min(best, time.perf_counter() - t0)
-        if time.perf_counter() - start > budget_s:
-            break
+        count += 1
     return best * 1e3
 
 

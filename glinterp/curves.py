@@ -322,7 +322,8 @@ class _Piecewise:
     table : ndarray, shape (S, R, B)
         Per-segment coefficient matrices.
     basis : callable
-        ``basis(t, k)`` -> (B, m) for parameters ``t`` (m,) in segments ``k``.
+        ``basis(t, k)`` -> (B, m) for parameters ``t`` (m,) in segments ``k``
+        (an int array like ``t``, or one int for a run of one segment).
 
     Notes
     -----
@@ -334,8 +335,8 @@ class _Piecewise:
     """
 
     # Use per-segment BLAS when a segment holds at least this many samples on
-    # average: below, the ~3 us of Python per segment outweighs the gather.
-    _MIN_RUN = 48
+    # average: below, the ~8 us of Python per segment outweighs the gather.
+    _MIN_RUN = 128
 
     def __init__(self, breaks, table, basis):
         self._breaks = np.ascontiguousarray(breaks, dtype=np.float64)
@@ -345,17 +346,31 @@ class _Piecewise:
 
     def into(self, t, out):
         """Evaluate at ``t`` (m,) into ``out`` (R, m)."""
-        last = len(self._table) - 1
+        if not self._into_sorted_runs(t, out):
+            self._into_gathered(t, out)
+
+    def _segment_of(self, t):
         k = np.searchsorted(self._breaks, t, side="right") - 1
-        np.clip(k, 0, last, out=k)
+        return np.clip(k, 0, len(self._table) - 1)
+
+    def _into_sorted_runs(self, t, out):
+        """One BLAS product per segment, if ``t`` is sorted with long runs; False otherwise."""
+        first, last = (int(k) for k in self._segment_of(t[[0, -1]]))
+        segments = last - first + 1
+        if segments < 1 or segments * self._MIN_RUN > t.size or not np.all(t[1:] >= t[:-1]):
+            return False
+        # Sample i is in segment k when breaks[k] <= t_i < breaks[k + 1] (as PPoly).
+        cuts = np.searchsorted(t, self._breaks[first + 1:last + 1], side="left")
+        edges = [0, *cuts.tolist(), t.size]
+        for segment, lo, hi in zip(range(first, last + 1), edges[:-1], edges[1:]):
+            if hi > lo:
+                np.matmul(self._table[segment], self._basis(t[lo:hi], segment), out=out[:, lo:hi])
+        return True
+
+    def _into_gathered(self, t, out):
+        """Each sample's coefficients gathered: O(R B) per sample, whatever S."""
+        k = self._segment_of(t)
         P = self._basis(t, k)
-        segments = int(k[-1]) - int(k[0]) + 1
-        if segments > 0 and segments * self._MIN_RUN <= t.size and np.all(k[1:] >= k[:-1]):
-            bounds = np.searchsorted(k, np.arange(k[0], k[-1] + 2))
-            for segment, lo, hi in zip(range(k[0], k[-1] + 1), bounds[:-1], bounds[1:]):
-                if hi > lo:
-                    np.matmul(self._table[segment], P[:, lo:hi], out=out[:, lo:hi])
-            return
         G = np.take(self._gather_table, k, axis=2)        # (R, B, m)
         np.multiply(G[:, 0], P[0], out=out)
         for b in range(1, P.shape[0]):

@@ -1,0 +1,65 @@
+#!/usr/bin/env python
+"""Log-log plot of time vs number of samples, glinterp and its peers, from bench.py's JSON.
+
+    python benchmarks/bench.py --json benchmarks/results.json
+    python benchmarks/plot.py benchmarks/results.json      # writes benchmarks/perf.png
+
+Needs matplotlib (the ``plot`` extra: ``pip install glinterp[plot]``).
+"""
+
+import argparse
+import json
+from pathlib import Path
+
+HERE = Path(__file__).parent
+
+
+def series(rows, method, key):
+    points = sorted((r["n"], r[key]) for r in rows if r["method"] == method and r.get(key))
+    return [n for n, _ in points], [ms for _, ms in points]
+
+
+def plot(results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = results["main"]
+    figure, axes = plt.subplots(figsize=(7.5, 5.0))
+    for method, colour in (("natural", "C0"), ("cardinal", "C1"), ("bezier", "C2"), ("geodesic", "C3")):
+        n, ms = series(rows, method, "ms")
+        axes.loglog(n, ms, "o-", color=colour, label=f"glinterp {method}: sample(n)")
+        if method != "geodesic":
+            n, ms = series(rows, method, "naive_ms")
+            axes.loglog(n, ms, "x--", color=colour, alpha=0.6,
+                        label=f"naive {method}: scipy curve + batched SVD")
+    n, ms = series(rows, "natural", "slerp_ms")
+    axes.loglog(n, ms, "s:", color="k", label="scipy Slerp + np.interp (no spline, no projection)")
+    if results.get("pyrr_poses_per_s"):
+        rate = results["pyrr_poses_per_s"]
+        axes.loglog(n, [x / rate * 1e3 for x in n], color="grey", lw=1,
+                    label="pyrr per-pose slerp loop (extrapolated)")
+    m = results["machine"]
+    axes.set_title(f"SE(3) keyframe interpolation, paper's 4 keys, one core\n"
+                   f"{m['cpu']}, numpy {m['numpy']}, scipy {m['scipy']}", fontsize=10)
+    axes.set_xlabel("samples n")
+    axes.set_ylabel("time (ms, best of repeats)")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=7.5, loc="upper left")
+    figure.tight_layout()
+    figure.savefig(path, dpi=120)
+    return path
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("results", help="JSON written by bench.py --json")
+    parser.add_argument("--out", default=str(HERE / "perf.png"))
+    args = parser.parse_args(argv)
+    with open(args.results) as source:
+        results = json.load(source)
+    print(plot(results, args.out))
+
+
+if __name__ == "__main__":
+    main()
