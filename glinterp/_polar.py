@@ -57,9 +57,15 @@ test after ``_MAX_STEPS`` steps are rejected too (none on the inputs tested;
 the bound makes six enough for ``cond <= 1e6`` in practice).
 """
 
+import threading
+
 import numpy as np
 
-__all__ = ["rotation_factor_soa", "periodic_buffer"]
+__all__ = ["rotation_factor_soa", "scratch", "CHUNK"]
+
+#: Matrices per chunk: the working set (~2.4 MB with the curve rows) stays in
+#: L2/L3, and numpy's per-call overhead is small next to the work per call.
+CHUNK = 1 << 13
 
 _TAU = 1e-8
 _SCALED_STEPS = 2
@@ -72,9 +78,22 @@ _DET_MAX = 1e150
 _COND_MAX = 1e6
 
 
-def periodic_buffer(m):
-    """An uninitialized ``(5, 3, m)`` float64 buffer for :func:`rotation_factor_soa`."""
-    return np.empty((5, 3, m))
+_SCRATCH = threading.local()
+
+
+def scratch(rows):
+    """This thread's reusable ``(rows, CHUNK)`` buffer and ``(2, 3, 3, CHUNK)`` work space.
+
+    Reused across calls because a fresh 2.4 MB of scratch costs ~1.4 ms of page
+    faults per call here, more than 10% of sampling 100,000 poses. Slice
+    ``[..., :m]`` for a shorter chunk (the kernel accepts strided rows).
+    """
+    cache = getattr(_SCRATCH, "buffers", None)
+    if cache is None:
+        cache = _SCRATCH.buffers = {}
+    if rows not in cache:
+        cache[rows] = (np.empty((rows, CHUNK)), np.empty((2, 3, 3, CHUNK)))
+    return cache[rows]
 
 
 def fill_periodic(E):
@@ -87,13 +106,13 @@ def rotation_factor_soa(E, work=None):
 
     Parameters
     ----------
-    E : ndarray, shape (5, 3, m), float64, C-contiguous
+    E : ndarray, shape (5, 3, m), float64, each row contiguous
         Periodic buffer (see module docstring) holding ``m`` finite matrices
         ``X = E[:3]``, one per last index; the padding rows ``E[3:]`` are
         filled here (so a caller evaluating curves straight into ``E``
         computes 9 rows, not 15).
     work : ndarray, shape (2, 3, 3, m), optional
-        Scratch space, reused across calls to avoid allocation.
+        Scratch space (see :func:`scratch`).
 
     Returns
     -------

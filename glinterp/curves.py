@@ -28,7 +28,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 from scipy.special import gammaln, xlog1py, xlogy
 
-from ._polar import rotation_factor_soa
+from ._polar import CHUNK, rotation_factor_soa, scratch
 from .lie import _se3_inverse, _so3_log
 from .projection import _project_se3
 
@@ -400,7 +400,7 @@ class _FastPoses:
     with a 0/1 placement matrix is exact too but slower on one core.)
     """
 
-    CHUNK = 1 << 13   # 8192 samples: the working set (~1.5 MB) stays in cache
+    CHUNK = CHUNK     # samples per chunk, as the Newton kernel's scratch
 
     def __init__(self, rows_into, rows, exact):
         self._rows_into = rows_into
@@ -427,14 +427,13 @@ class _FastPoses:
         n = t.size
         flat = out.reshape(n, 16)
         rotation_columns, translation_columns, constant_columns = self._placement(gl, inverse)
-        chunk = min(self.CHUNK, max(n, 1))
-        V = np.empty((self._rows, chunk))
-        work = np.empty((2, 3, 3, chunk)) if self._rows == _PROJECTED_ROWS else None
+        chunk = self.CHUNK
+        V, work = scratch(self._rows)
         rejected = []
         for start in range(0, n, chunk):
             stop = min(start + chunk, n)
             m = stop - start
-            Vm, wm = (V, work) if m == chunk else (np.empty((self._rows, m)), None)
+            Vm, wm = V[:, :m], work[..., :m]
             self._rows_into(t[start:stop], Vm[:_EVALUATED_ROWS])
             scale = 1.0
             if self._rows == _PROJECTED_ROWS:

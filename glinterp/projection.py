@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 
 from ._checks import as_float_array, as_metric
-from ._polar import periodic_buffer, rotation_factor_soa
+from ._polar import CHUNK, rotation_factor_soa, scratch
 from .errors import GlinterpError, ProjectionWarning
 
 __all__ = ["project_so3", "project_se3"]
@@ -29,7 +29,6 @@ _RANK_TOL = 1e-8
 # Below this many matrices one batched SVD call is cheaper than the ~60 numpy
 # calls of the Newton iteration.
 _NEWTON_MIN_BATCH = 64
-_CHUNK = 1 << 13
 
 
 def project_so3(A, W=None):
@@ -109,16 +108,14 @@ def _newton_rotations(M, out):
     Returns the indices the iteration did not accept (``out`` is garbage there).
     """
     n = len(M)
-    chunk = min(_CHUNK, n)
-    E = periodic_buffer(chunk)
-    work = np.empty((2, 3, 3, chunk))
+    buffer, work = scratch(15)
     rejected = []
-    for start in range(0, n, chunk):
-        stop = min(start + chunk, n)
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
         m = stop - start
-        Em, wm = (E, work) if m == chunk else (periodic_buffer(m), None)
+        Em = buffer[:, :m].reshape(5, 3, m)
         Em[:3] = M[start:stop].transpose(1, 2, 0)
-        ok, scale = rotation_factor_soa(Em, wm)
+        ok, scale = rotation_factor_soa(Em, work[..., :m])
         np.multiply(Em[:3].transpose(2, 0, 1), scale, out=out[start:stop])
         if not ok.all():
             rejected.append(start + np.flatnonzero(~ok))

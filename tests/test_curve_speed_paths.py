@@ -182,3 +182,17 @@ def test_interpolator_sample_and_gl_match_the_reference_pipeline(method, inverse
     assert gl32.dtype == np.float32 and gl32.flags.c_contiguous
     np.testing.assert_array_equal(gl32, gl.astype(np.float32))
     np.testing.assert_allclose(interp(t[::97]), ref[::97], atol=1e-10, rtol=0)
+
+
+def test_threads_sampling_at_once_get_their_own_scratch():
+    # The chunk buffers are reused per thread: concurrent calls must not mix.
+    from concurrent.futures import ThreadPoolExecutor
+    interps = [glinterp.Interpolator(method, keys=smooth_keys(6, seed=s))
+               for s, method in enumerate(["natural", "bezier", "cardinal", "natural"])]
+    n = 2 * CHUNK + 11
+    expected = [interp.sample(n) for interp in interps]
+    with ThreadPoolExecutor(4) as pool:
+        for _ in range(3):
+            results = list(pool.map(lambda interp: interp.sample(n), interps))
+            for got, want in zip(results, expected):
+                np.testing.assert_array_equal(got, want)

@@ -199,9 +199,8 @@ def test_nan_in_a_batch_is_rejected_naming_A(where):
 
 def run_kernel(A):
     """rotation_factor_soa on (n, 3, 3) -> (ok, R) with R (n, 3, 3)."""
-    E = _polar.periodic_buffer(len(A))
-    E[:3] = np.transpose(A, (1, 2, 0))
-    _polar.fill_periodic(E)
+    E = np.empty((5, 3, len(A)))
+    E[:3] = np.transpose(A, (1, 2, 0))     # the kernel fills the padding rows itself
     # No overflow, 0/0 or x/0 once past the screening (underflow is harmless).
     with np.errstate(over="raise", invalid="raise", divide="raise"):
         ok, scale = _polar.rotation_factor_soa(E)
