@@ -144,8 +144,10 @@ def rotation_factor_soa(E, work=None):
     c = 2.0
     for step in range(1, _MAX_STEPS):
         det = _cofactors_and_det(E, cof, tmp)
-        excess = det * (1.0 / c ** 3) - 1.0     # det(X_k) - 1 >= ||X_k - Q||_2
-        last = excess.max() <= _TAU or step == _MAX_STEPS - 1
+        # det(X_k) - 1 >= ||X_k - Q||_2, with det(X_k) = det(Y_k) / c^3.
+        last = det.max() / c ** 3 - 1.0 <= _TAU or step == _MAX_STEPS - 1
+        if last:
+            ok &= det / c ** 3 - 1.0 <= _TAU
         if step < _SCALED_STEPS and not last:
             _scaled_step(Y, cof, det)
             c = 2.0
@@ -155,7 +157,6 @@ def rotation_factor_soa(E, work=None):
             Y += cof
             c *= 2.0
         if last:
-            ok &= excess <= _TAU
             break
         fill_periodic(E)
     return ok, 1.0 / c
@@ -196,8 +197,7 @@ def _cofactors_and_det(E, cof, tmp):
         np.multiply(E[1:4, c2], E[2:5, c1], out=tmp[:, c])
     cof -= tmp
     # Laplace expansion along row 0: det X = sum_c X[0, c] cof[0, c].
-    row = np.multiply(E[0], cof[0], out=tmp[0])
-    return row[0] + row[1] + row[2]
+    return np.einsum("cm,cm->m", E[0], cof[0])
 
 
 def _neutralize(E, cof, det, bad):
