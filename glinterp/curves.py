@@ -244,9 +244,9 @@ class GeodesicCurve:
     def __call__(self, t):
         return _evaluate(self, t)
 
-    def write(self, t, out, gl=False, inverse=False):
+    def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """Samples at ``t`` (m,) into ``out`` (m, 4, 4) or (m, 16); see :class:`_FastPoses`."""
-        self._poses.write(t, out, gl=gl, inverse=inverse)
+        self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
 
 
 # --------------------------------------------------------------------------
@@ -410,7 +410,7 @@ class _FastPoses:
         self._translation_row, self._rotation_row = (0, 3) if projected else (9, 0)
         self._placements = {}
 
-    def write(self, t, out, gl=False, inverse=False):
+    def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """Write the poses at ``t`` into ``out``.
 
         Parameters
@@ -423,6 +423,10 @@ class _FastPoses:
         gl : bool
         inverse : bool
             Write ``[[R^T, -R^T p], [0, 1]]`` instead of ``[[R, p], [0, 1]]``.
+        zeroed : bool
+            ``out`` is known to hold zeros (``np.zeros``, whose pages the OS
+            zeroes anyway on first touch): skip writing the three zero
+            entries, 3 of the 16 strided column writes.
         """
         n = t.size
         flat = out.reshape(n, 16)
@@ -448,7 +452,8 @@ class _FastPoses:
             for row, column in translation_columns:
                 chunk_out[:, column] = Vm[row]
             for column, value in constant_columns:
-                chunk_out[:, column] = value
+                if value or not zeroed:
+                    chunk_out[:, column] = value
         if rejected:
             bad = np.concatenate(rejected)
             poses = self._exact(t[bad])

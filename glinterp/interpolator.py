@@ -250,8 +250,8 @@ class Interpolator:
         # into the result, with no (n, 4, 4) intermediate.
         n = as_count(n, "n")
         curve = self._build()
-        out = np.empty((n, 16), dtype=dtype)
-        curve.write(np.linspace(*curve.domain, n), out, gl=True)
+        out = np.zeros((n, 16), dtype=dtype)
+        curve.write(np.linspace(*curve.domain, n), out, gl=True, zeroed=True)
         return out
 
     # ------------------------------------------------------------------
@@ -296,8 +296,8 @@ class Interpolator:
         """``n`` transforms at ``t = linspace(t_start, t_end, n)``, shape (n, 4, 4)."""
         n = as_count(n, "n")
         curve = self._build()
-        out = np.empty((n, 4, 4))
-        curve.write(np.linspace(*curve.domain, n), out)
+        out = np.zeros((n, 4, 4))
+        curve.write(np.linspace(*curve.domain, n), out, zeroed=True)
         return out
 
     def positions(self, n):
@@ -424,9 +424,9 @@ class _ProjectedCurve:
         self.write(t.reshape(-1), out.reshape(-1, 4, 4))
         return out
 
-    def write(self, t, out, gl=False, inverse=False):
+    def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """Samples at ``t`` (n,) into ``out`` (n, 4, 4) or (n, 16) (``gl``: column-major)."""
-        self._poses.write(t, out, gl=gl, inverse=inverse)
+        self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
 
 
 class _InverseCurve:
@@ -438,9 +438,9 @@ class _InverseCurve:
 
     __call__ = _ProjectedCurve.__call__   # the same evaluation, through self.write
 
-    def write(self, t, out, gl=False, inverse=False):
+    def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """As the inner curve's ``write``, with every sample inverted (in the same pass)."""
-        self._curve.write(t, out, gl=gl, inverse=not inverse)
+        self._curve.write(t, out, gl=gl, inverse=not inverse, zeroed=zeroed)
 
 
 def _gl_numbers(signature, args, names):
