@@ -35,6 +35,10 @@ glinterp viewer keys
   H, F1      this help
   Esc, Q     quit"""
 
+# The title bar is the viewer's only always-visible text, so it carries the keys too.
+KEYS_SUMMARY = ("keys: 1-4 method, +/- samples, [ ] tension, space play, C fly, "
+                "R reset, S screenshot, H: help")
+
 ANIMATION_SECONDS = 4.0      # one pass of the moving cube along the curve
 FLIGHT_SECONDS = 6.0         # one flight along the camera path
 TENSION_STEP = 0.1
@@ -164,7 +168,7 @@ class Viewer:
         """Method, samples, tension and the help hint, as the window title shows them."""
         return (f"glinterp - {self.method} - {self.settings.samples} samples - "
                 f"tension {self.tension:.1f}{' - playing' if self.playing else ''}"
-                f"{' - flying' if self.flying else ''} - H: help")
+                f"{' - flying' if self.flying else ''} - {KEYS_SUMMARY}")
 
     def _update_title(self):
         self._glfw.set_window_title(self.window, self.title())
