@@ -43,7 +43,7 @@ not passed after ``_MAX_STEPS`` steps is reported as not converged.
 
 Excluded up front, and left to the caller's exact SVD path: ``det M <= 0``
 (the closest rotation is then not the polar factor: it needs the determinant
-fix), ``det M`` not a normal float (scales beyond ~1e+-100), and
+fix), ``det M`` outside [1e-150, 1e150] (scales beyond ~1e+-50), and
 ill-conditioned ``M``: accepted only if ``||M||_F^3 / det M <= _COND_MAX``,
 which bounds ``cond_2(M) = s_1 / s_3 <= ||M||_F s_1 s_2 / det M <=
 ||M||_F^3 / det M``. This screen matters twice: the determinant that the
@@ -53,8 +53,12 @@ with ``cond <= 1e6`` its relative error stays below ~1e-7 on every iterate
 and is ~1e-15 near convergence. And it keeps every accepted matrix far from
 the ``1e-8`` rank tolerance of the ProjectionWarning, so no matrix accepted
 here ever needs one. Accepted matrices that have not passed the stopping
-test after ``_MAX_STEPS`` steps are rejected too (none on the inputs tested;
-the bound makes six enough for ``cond <= 1e6`` in practice).
+test after ``_MAX_STEPS = 8`` cofactor evaluations are rejected too: measured
+on random matrices, every one with ``cond <= 1e3`` converges (6-8
+evaluations), some with ``cond ~ 1e4`` and more beyond do not and go to the
+SVD. That is correct, only slower, and spline samples of rotations are far
+better conditioned (cond <= 1.5 for the natural curve of the paper's keys,
+4 evaluations).
 """
 
 import threading
