@@ -330,8 +330,9 @@ class _Piecewise:
     On sorted parameters (``sample``, ``getGLInterpolation``) the samples of a
     segment are contiguous, so a chunk costs one BLAS product per segment it
     touches. When segments are short (many keys, few samples each) that loop
-    would cost a Python call per segment, so the chunk instead gathers each
-    sample's coefficients (O(R B) per sample, independent of S).
+    would cost a Python call per segment, so the chunk instead repeats each
+    segment's coefficients over its run, or, for unsorted ``t``, gathers them
+    per sample: O(R B) per sample either way, independent of S.
     """
 
     # Use per-segment BLAS when a segment holds at least this many samples on
@@ -346,32 +347,37 @@ class _Piecewise:
 
     def into(self, t, out):
         """Evaluate at ``t`` (m,) into ``out`` (R, m)."""
-        if not self._into_sorted_runs(t, out):
-            self._into_gathered(t, out)
+        if t.size > 1 and np.all(t[1:] >= t[:-1]):
+            self._into_sorted(t, out)
+        else:
+            k = self._segment_of(t)
+            self._combine(self._gather_table[:, :, k], self._basis(t, k), out)
 
     def _segment_of(self, t):
         k = np.searchsorted(self._breaks, t, side="right") - 1
         return np.clip(k, 0, len(self._table) - 1)
 
-    def _into_sorted_runs(self, t, out):
-        """One BLAS product per segment, if ``t`` is sorted with long runs; False otherwise."""
+    def _into_sorted(self, t, out):
+        """Sorted ``t``: its samples come in runs, one per segment."""
         first, last = (int(k) for k in self._segment_of(t[[0, -1]]))
-        segments = last - first + 1
-        if segments < 1 or segments * self._MIN_RUN > t.size or not np.all(t[1:] >= t[:-1]):
-            return False
         # Sample i is in segment k when breaks[k] <= t_i < breaks[k + 1] (as PPoly).
         cuts = np.searchsorted(t, self._breaks[first + 1:last + 1], side="left")
-        edges = [0, *cuts.tolist(), t.size]
-        for segment, lo, hi in zip(range(first, last + 1), edges[:-1], edges[1:]):
-            if hi > lo:
-                np.matmul(self._table[segment], self._basis(t[lo:hi], segment), out=out[:, lo:hi])
-        return True
+        edges = np.concatenate([[0], cuts, [t.size]])
+        if (last - first + 1) * self._MIN_RUN <= t.size:
+            for segment, lo, hi in zip(range(first, last + 1), edges[:-1].tolist(), edges[1:].tolist()):
+                if hi > lo:
+                    np.matmul(self._table[segment], self._basis(t[lo:hi], segment), out=out[:, lo:hi])
+            return
+        # Short runs: repeat each segment's coefficients over its run (2x faster
+        # than a per-sample gather by index).
+        counts = np.diff(edges)
+        k = np.repeat(np.arange(first, last + 1), counts)
+        G = np.repeat(self._gather_table[:, :, first:last + 1], counts, axis=2)
+        self._combine(G, self._basis(t, k), out)
 
-    def _into_gathered(self, t, out):
-        """Each sample's coefficients gathered: O(R B) per sample, whatever S."""
-        k = self._segment_of(t)
-        P = self._basis(t, k)
-        G = np.take(self._gather_table, k, axis=2)        # (R, B, m)
+    @staticmethod
+    def _combine(G, P, out):
+        """``out[r] = sum_b G[r, b] P[b]``: per-sample coefficients G (R, B, m), basis P (B, m)."""
         np.multiply(G[:, 0], P[0], out=out)
         for b in range(1, P.shape[0]):
             out += G[:, b] * P[b]
