@@ -1,8 +1,8 @@
 #!/usr/bin/env python
 """glinterp speed, side by side with the straightforward numpy/scipy pipelines (issue 5).
 
-    python benchmarks/bench.py            # full run, ~1-2 minutes
-    python benchmarks/bench.py --quick    # ~15 s, smaller sizes
+    python benchmarks/bench.py            # full run, ~1.5 minutes
+    python benchmarks/bench.py --quick    # ~10 s, smaller sizes, fewer repeats
     python benchmarks/bench.py --json out.json   # also save the numbers (benchmarks/plot.py)
 
 Every number is the best of several repeats, measured in this run, on one
@@ -47,10 +47,15 @@ FRAME_MS = 1000.0 / 60.0
 # ----------------------------------------------------------------------------
 # Timing
 
-def best_ms(function, repeats, budget_s=0.75, max_repeats=40):
+# Seconds of extra repeats per measurement (--quick lowers it).
+BUDGET_S = 0.3
+
+
+def best_ms(function, repeats, budget_s=None, max_repeats=40):
     """Best wall time of ``function()`` in ms: at least ``repeats`` runs, and more
     (up to ``max_repeats``) while within ``budget_s``. Other processes on a shared
     machine only ever add time, so the minimum is the least noisy estimate."""
+    budget_s = BUDGET_S if budget_s is None else budget_s
     best = np.inf
     start = time.perf_counter()
     count = 0
@@ -167,19 +172,33 @@ def check_agreement(method, interp, n):
 # ----------------------------------------------------------------------------
 # The measurements
 
-def main_table(sizes, pyrr_rate):
-    """method x N: glinterp sample(n) vs naive and slerp, same keys (the paper's four)."""
-    rows = []
-    for n in sizes:
-        slerp_ms = best_ms(lambda: slerp_pipeline(interpolator("natural"), n), repeats_for(n))
-        for method in glinterp.METHODS:
-            interp = interpolator(method)
-            interp.sample(2)                                   # build once, outside the timing
-            ms = best_ms(lambda: interp.sample(n), repeats_for(n))
-            naive_ms = (best_ms(lambda: naive_pipeline(method, interp, n), repeats_for(n))
-                        if method in AMBIENT else None)
-            rows.append(dict(method=method, n=n, ms=ms, naive_ms=naive_ms, slerp_ms=slerp_ms))
-    return rows
+def main_table(sizes, rounds):
+    """method x N: glinterp sample(n) vs naive and slerp, same keys (the paper's four).
+
+    The table is measured ``rounds`` times and each entry keeps its minimum:
+    on a shared machine a burst of load then spoils one round of an entry,
+    not the entry (nor a ratio).
+    """
+    interps = {method: interpolator(method) for method in glinterp.METHODS}
+    for interp in interps.values():
+        interp.sample(2)                                       # build once, outside the timing
+    best = {}
+
+    def keep(key, ms):
+        best[key] = min(best.get(key, np.inf), ms)
+    for round_ in range(rounds):
+        # Later rounds skip the largest size: its runs are long enough to average
+        # out short bursts of load, and they would double the benchmark's time.
+        for n in (sizes if round_ == 0 else [n for n in sizes if n < 1_000_000]):
+            keep(("slerp", n), best_ms(lambda: slerp_pipeline(interps["natural"], n), repeats_for(n)))
+            for method, interp in interps.items():
+                keep((method, n), best_ms(lambda: interp.sample(n), repeats_for(n)))
+                if method in AMBIENT:
+                    keep((method, "naive", n),
+                         best_ms(lambda: naive_pipeline(method, interp, n), repeats_for(n)))
+    return [dict(method=method, n=n, ms=best[(method, n)], naive_ms=best.get((method, "naive", n)),
+                 slerp_ms=best[("slerp", n)])
+            for n in sizes for method in glinterp.METHODS]
 
 
 def k_scaling(counts, bezier_counts, n):
@@ -345,12 +364,14 @@ def print_report(results):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="smaller sizes, ~15 s")
+    parser.add_argument("--quick", action="store_true", help="smaller sizes, fewer repeats, ~10 s")
     parser.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     args = parser.parse_args(argv)
     started = time.perf_counter()
     if args.quick:
-        sizes, counts, bezier_counts, memory_n = [1_000, 10_000, 100_000], [2, 10, 100, 1000, 10_000], [2, 4, 8, 16], 200_000
+        global BUDGET_S
+        BUDGET_S = 0.1
+        sizes, counts, bezier_counts, memory_n = [1_000, 10_000, 100_000], [2, 10, 100, 1000], [2, 4, 16], 200_000
     else:
         sizes = [1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000]
         counts, bezier_counts, memory_n = [2, 4, 10, 100, 1000, 10_000], [2, 4, 8, 16, 32, 64], 1_000_000
@@ -359,7 +380,7 @@ def main(argv=None):
                             for method in glinterp.METHODS}
     for count in (2, 1000):
         check_agreement("natural", interpolator("natural", smooth_keys(count, seed=count)), 20_001)
-    results["main"] = main_table(sizes, None)
+    results["main"] = main_table(sizes, rounds=2 if args.quick else 3)
     results["pyrr_poses_per_s"] = None if args.quick else pyrr_poses_per_second(interpolator("natural"))
     results["k"] = k_scaling(counts, bezier_counts, 100_000)
     results["memory"] = peak_memory(memory_n)
