@@ -4,12 +4,12 @@ import numbers
 
 import numpy as np
 
-from ._checks import as_count, as_float_array, as_metric, as_scalar, check_finite
+from ._checks import as_count, as_float_array, as_metric, as_scalar
 from .curves import MIN_KEYS, BezierCurve, CardinalCurve, GeodesicCurve, NaturalCurve
 from .errors import GlinterpError
 from .glmatrix import look_at, rotation, to_gl, translation
 from .lie import _se3_inverse
-from .projection import _project_se3, project_se3
+from .projection import project_se3
 
 __all__ = ["Interpolator", "METHODS"]
 
@@ -345,9 +345,11 @@ class Interpolator:
             times = as_float_array(times, "times")
             if times.shape != (len(keys),):
                 raise GlinterpError(f"times must have shape ({len(keys)},), one per key, got shape {times.shape}")
-        for k, key in enumerate(keys):
-            self._append(_rigid_key(key, f"keys[{k}]", False),
-                         None if times is None else float(times[k]), from_look_at=False)
+        # Validate the whole stack at once: per-key checks cost ~15 us each,
+        # which dominated building an Interpolator from 10,000 keys.
+        _check_rigid(keys, lambda k: f"keys[{k}]")
+        for k, key in enumerate(keys.copy()):
+            self._append(key, None if times is None else float(times[k]), from_look_at=False)
 
     def _check_time(self, time):
         k = len(self._keys)
@@ -402,20 +404,9 @@ class Interpolator:
         return _InverseCurve(curve) if self.interpolate_inverse else curve
 
 
-class _ProjectedCurve:
-    """An ambient curve on the 12 entries of the 3x4 block, projected onto SE(3).
-
-    Evaluation goes through the ambient curve's fused fast path
-    (``projected_poses``: per-segment BLAS evaluation, Newton polar projection
-    in place, SVD for the matrices it does not accept), equal to
-    ``_project_se3(ambient(t), W)`` to ~1e-12.
-    """
-
-    def __init__(self, ambient, W):
-        self._ambient = ambient
-        self._W = W
-        self.domain = ambient.domain
-        self._poses = ambient.projected_poses(W)
+class _SE3Curve:
+    """A curve on SE(3) that writes its samples into a caller's buffer (``write``);
+    calling it allocates that buffer."""
 
     def __call__(self, t):
         """Samples at ``t`` (...) -> (..., 4, 4)."""
@@ -424,19 +415,31 @@ class _ProjectedCurve:
         self.write(t.reshape(-1), out.reshape(-1, 4, 4))
         return out
 
+
+class _ProjectedCurve(_SE3Curve):
+    """An ambient curve on the 12 entries of the 3x4 block, projected onto SE(3).
+
+    Evaluation goes through the ambient curve's fused fast path
+    (``projected_poses``: per-segment BLAS evaluation, Newton polar projection
+    in place, SVD for the matrices it does not accept), equal to
+    ``project_se3(ambient(t), W)`` to ~1e-12.
+    """
+
+    def __init__(self, ambient, W):
+        self.domain = ambient.domain
+        self._poses = ambient.projected_poses(W)
+
     def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """Samples at ``t`` (n,) into ``out`` (n, 4, 4) or (n, 16) (``gl``: column-major)."""
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
 
 
-class _InverseCurve:
+class _InverseCurve(_SE3Curve):
     """Inverts every sample of a curve built on inverted keys."""
 
     def __init__(self, curve):
         self._curve = curve
         self.domain = curve.domain
-
-    __call__ = _ProjectedCurve.__call__   # the same evaluation, through self.write
 
     def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """As the inner curve's ``write``, with every sample inverted (in the same pass)."""
@@ -466,25 +469,39 @@ def _point3(value, name):
 
 
 def _rigid_key(M, name, project):
+    """A copy of the 4x4 ``M`` if it is rigid (or, with ``project``, near-rigid:
+    then its projection onto SE(3)); otherwise a GlinterpError naming ``name``."""
     M = as_float_array(M, name)
     if M.shape != (4, 4):
         raise GlinterpError(f"{name} must be a 4x4 matrix, got shape {M.shape}")
-    check_finite(M, name)
-    if np.abs(M[3] - [0.0, 0.0, 0.0, 1.0]).max() > RIGID_TOL:
-        raise GlinterpError(f"{name} must have bottom row [0, 0, 0, 1], got {M[3].tolist()}")
-    R = M[:3, :3]
-    det = np.linalg.det(R)
-    if det <= 0:
-        raise GlinterpError(f"{name} is not a rigid transform: its rotation block has determinant "
-                            f"{det:.6g} (a reflection or singular), it must be +1")
     if project:
+        _check_rigid(M[None], lambda k: name, orthonormal=False)
         return project_se3(M)
-    error = np.abs(R.T @ R - np.eye(3)).max()
-    if error > RIGID_TOL:
-        raise GlinterpError(
-            f"{name} is not a rigid transform: max |R^T R - I| = {error:.3g} exceeds {RIGID_TOL:g}; "
-            "pass project=True to store its projection onto SE(3) instead")
+    _check_rigid(M[None], lambda k: name)
     return M.copy()
+
+
+def _check_rigid(keys, name_of, orthonormal=True):
+    """Raise for the first of the finite (K, 4, 4) ``keys`` that is not rigid.
+
+    Rigid: bottom row [0, 0, 0, 1] and det R > 0 (to RIGID_TOL), and, with
+    ``orthonormal``, max |R^T R - I| <= RIGID_TOL. ``name_of(k)`` names key k.
+    """
+    bottom_error = np.abs(keys[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
+    R = keys[:, :3, :3]
+    det = np.linalg.det(R)
+    orth_error = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-2, -1))
+    for k in np.flatnonzero((bottom_error > RIGID_TOL) | (det <= 0)
+                            | (orthonormal & (orth_error > RIGID_TOL))):
+        name = name_of(int(k))
+        if bottom_error[k] > RIGID_TOL:
+            raise GlinterpError(f"{name} must have bottom row [0, 0, 0, 1], got {keys[k, 3].tolist()}")
+        if det[k] <= 0:
+            raise GlinterpError(f"{name} is not a rigid transform: its rotation block has determinant "
+                                f"{det[k]:.6g} (a reflection or singular), it must be +1")
+        raise GlinterpError(
+            f"{name} is not a rigid transform: max |R^T R - I| = {orth_error[k]:.3g} exceeds {RIGID_TOL:g}; "
+            "pass project=True to store its projection onto SE(3) instead")
 
 
 def _check_in_domain(t, domain):

@@ -298,3 +298,16 @@ class TestDegenerateProjection:
             warnings.simplefilter("error")
             for method in glinterp.METHODS:
                 glinterp.paper_interpolator(method).sample(1001)
+
+
+def test_constructor_names_the_bad_key_in_a_stack():
+    keys = random_rigid(RNG, 5)
+    keys[3, :3, :3] *= 1.1
+    with pytest.raises(GlinterpError, match=r"keys\[3\] is not a rigid transform: max \|R\^T R - I\| = 0.21"):
+        Interpolator(keys=keys)
+    keys[3] = np.diag([1.0, 1, -1, 1])
+    with pytest.raises(GlinterpError, match=r"keys\[3\] is not a rigid transform: .*determinant -1"):
+        Interpolator(keys=keys)
+    keys[1, 3, 0] = 0.5
+    with pytest.raises(GlinterpError, match=r"keys\[1\] must have bottom row"):
+        Interpolator(keys=keys)
