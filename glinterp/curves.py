@@ -32,7 +32,7 @@ from ._polar import CHUNK, rotation_factor_soa, scratch
 from .lie import _se3_inverse, _so3_log
 from .projection import _project_se3
 
-__all__ = ["NaturalCurve", "CardinalCurve", "BezierCurve", "GeodesicCurve", "MIN_KEYS"]
+__all__ = ["NaturalCurve", "CardinalCurve", "BezierCurve", "GeodesicCurve", "SE3Curve", "MIN_KEYS"]
 
 # How many keys each method needs to define a curve at all.
 MIN_KEYS = {"natural": 2, "cardinal": 4, "bezier": 2, "geodesic": 2}
@@ -174,7 +174,19 @@ class BezierCurve:
         return _FastPoses(rows_into, _PROJECTED_ROWS, _exact_projection(self, W))
 
 
-class GeodesicCurve:
+class SE3Curve:
+    """A curve on SE(3) that writes its samples into a caller's buffer
+    (``write(t, out, gl=False, inverse=False, zeroed=False)``); calling it
+    allocates that buffer: ``curve(t)``, (...) -> (..., 4, 4)."""
+
+    def __call__(self, t):
+        t = np.asarray(t, dtype=np.float64)
+        out = np.empty(t.shape + (4, 4))
+        self.write(t.reshape(-1), out.reshape(-1, 4, 4))
+        return out
+
+
+class GeodesicCurve(SE3Curve):
     """Piecewise minimum-distance curve on SE(3) (paper 8.1, metric G = alpha I).
 
     On segment k, with ``u = (t - t_k) / (t_{k+1} - t_k)``:
@@ -241,9 +253,6 @@ class GeodesicCurve:
         out[3] = u
         return out
 
-    def __call__(self, t):
-        return _evaluate(self, t)
-
     def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """Samples at ``t`` (m,) into ``out`` (m, 4, 4) or (m, 16); see :class:`_FastPoses`."""
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
@@ -301,14 +310,6 @@ def _exact_projection(curve, W):
     def exact(t):
         return _project_se3(curve(t).reshape(-1, 3, 4), W)
     return exact
-
-
-def _evaluate(curve, t):
-    """``curve(t)``: (...) -> (..., 4, 4) through ``curve.write``."""
-    t = np.asarray(t, dtype=np.float64)
-    out = np.empty(t.size * 16)
-    curve.write(t.reshape(-1), out.reshape(-1, 4, 4))
-    return out.reshape(t.shape + (4, 4))
 
 
 class _Piecewise:
@@ -414,7 +415,6 @@ class _FastPoses:
         self._exact = exact
         projected = rows == _PROJECTED_ROWS
         self._translation_row, self._rotation_row = (0, 3) if projected else (9, 0)
-        self._placements = {}
 
     def write(self, t, out, gl=False, inverse=False, zeroed=False):
         """Write the poses at ``t`` into ``out``.

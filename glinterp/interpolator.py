@@ -5,7 +5,7 @@ import numbers
 import numpy as np
 
 from ._checks import as_count, as_float_array, as_metric, as_scalar
-from .curves import MIN_KEYS, BezierCurve, CardinalCurve, GeodesicCurve, NaturalCurve
+from .curves import MIN_KEYS, BezierCurve, CardinalCurve, GeodesicCurve, NaturalCurve, SE3Curve
 from .errors import GlinterpError
 from .glmatrix import look_at, rotation, to_gl, translation
 from .lie import _se3_inverse
@@ -404,19 +404,7 @@ class Interpolator:
         return _InverseCurve(curve) if self.interpolate_inverse else curve
 
 
-class _SE3Curve:
-    """A curve on SE(3) that writes its samples into a caller's buffer (``write``);
-    calling it allocates that buffer."""
-
-    def __call__(self, t):
-        """Samples at ``t`` (...) -> (..., 4, 4)."""
-        t = np.asarray(t, dtype=np.float64)
-        out = np.empty(t.shape + (4, 4))
-        self.write(t.reshape(-1), out.reshape(-1, 4, 4))
-        return out
-
-
-class _ProjectedCurve(_SE3Curve):
+class _ProjectedCurve(SE3Curve):
     """An ambient curve on the 12 entries of the 3x4 block, projected onto SE(3).
 
     Evaluation goes through the ambient curve's fused fast path
@@ -434,7 +422,7 @@ class _ProjectedCurve(_SE3Curve):
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
 
 
-class _InverseCurve(_SE3Curve):
+class _InverseCurve(SE3Curve):
     """Inverts every sample of a curve built on inverted keys."""
 
     def __init__(self, curve):
