@@ -1,7 +1,14 @@
 """Input validation shared by the public functions (internal).
 
-Each check raises :class:`~glinterp.errors.GlinterpError` with a message that
-names the argument, so a user sees *which* input is wrong and *how*.
+Every check names the argument in its message, so a user sees *which* input is
+wrong and *how*. The split follows the library's rule for bad input:
+
+* a value of the wrong **type** (a string, ``None``, a complex number or a bool
+  where a number is wanted; a non-bool flag; a float where a count is wanted)
+  raises :class:`TypeError`;
+* a bad **value** of the right type (a NaN, an infinity, a wrong shape, a number
+  out of range) raises :class:`~glinterp.errors.GlinterpError`, a
+  :class:`ValueError`.
 """
 
 import numbers
@@ -10,6 +17,14 @@ import numpy as np
 
 from .errors import GlinterpError
 
+# Key-time bounds of :func:`as_times` (the rule and its reasons are in its docstring).
+MIN_SPACING = 1e-100
+MAX_SPAN = 1e100
+MIN_SPACING_RATIO = 1e-12
+
+# numpy dtype kinds that hold real numbers: signed, unsigned integers, floats.
+_REAL_KINDS = "iuf"
+
 
 def as_float_array(value, name, tail=None):
     """``value`` as a float64 array, finite, whose trailing shape is ``tail``.
@@ -17,11 +32,12 @@ def as_float_array(value, name, tail=None):
     ``tail`` is a tuple such as ``(3,)`` or ``(4, 4)``; ``None`` accepts any
     shape. The array is a fresh copy only when a conversion is needed, so the
     caller must copy before storing it.
+
+    Raises TypeError if ``value`` holds anything but real numbers (strings,
+    None, complex numbers, bools), GlinterpError for a ragged nesting, a wrong
+    trailing shape, or a NaN or infinity.
     """
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise GlinterpError(f"{name} must be numeric, got {type(value).__name__}: {exc}") from None
+    array = _real_array(value, name)
     if tail is not None:
         ndim = len(tail)
         if array.ndim < ndim or array.shape[array.ndim - ndim:] != tuple(tail):
@@ -31,8 +47,33 @@ def as_float_array(value, name, tail=None):
     return array
 
 
+def _real_array(value, name):
+    """``value`` as a float64 array, with a TypeError for non-real entries."""
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value
+    try:
+        raw = np.asarray(value)
+    except ValueError as exc:          # a ragged nesting: a bad shape, not a bad type
+        raise GlinterpError(f"{name} must be a regular (non-ragged) array of numbers: {exc}") from None
+    if raw.dtype.kind == "O":
+        for entry in raw.flat:
+            _check_real_type(entry, name)
+    elif raw.dtype.kind not in _REAL_KINDS:
+        raise TypeError(f"{name} must hold real numbers, got an array of dtype {raw.dtype} "
+                        f"from {type(value).__name__}")
+    try:
+        return np.asarray(raw, dtype=np.float64)
+    except OverflowError:              # a Python int beyond the float range
+        raise GlinterpError(f"{name} must be finite, got an integer beyond the float64 range") from None
+
+
+def _check_real_type(value, name):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
+
+
 def check_finite(array, name):
-    """Raise if ``array`` holds a NaN or an infinity, saying where."""
+    """Raise GlinterpError if ``array`` holds a NaN or an infinity, saying where."""
     finite = np.isfinite(array)
     if not finite.all():
         where = tuple(int(i) for i in np.argwhere(~finite)[0])
@@ -40,23 +81,111 @@ def check_finite(array, name):
 
 
 def as_scalar(value, name):
-    """A finite Python float from a real number (bool rejected)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise GlinterpError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    value = float(value)
+    """A finite Python float from a real number.
+
+    A 0-d real numpy array counts as a number. Raises TypeError for anything
+    else (str, None, complex, bool), GlinterpError for a NaN or an infinity.
+    """
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in _REAL_KINDS:
+        value = value[()]
+    _check_real_type(value, name)
+    try:
+        value = float(value)
+    except OverflowError:
+        raise GlinterpError(f"{name} must be finite, got an integer beyond the float64 range") from None
     if not np.isfinite(value):
         raise GlinterpError(f"{name} must be finite, got {value}")
     return value
 
 
 def as_count(value, name, minimum=1):
-    """A Python int >= ``minimum`` from an integer (bool and float rejected)."""
+    """A Python int >= ``minimum`` from an integer.
+
+    Raises TypeError for a non-integer (float, str, bool), GlinterpError below
+    ``minimum``.
+    """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise GlinterpError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__} {value!r}")
     value = int(value)
     if value < minimum:
         raise GlinterpError(f"{name} must be at least {minimum}, got {value}")
     return value
+
+
+def as_flag(value, name):
+    """A Python bool from a bool or ``np.bool_``; TypeError for anything else
+    (``1``, ``"yes"`` and ``None`` are not flags)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+def as_point3(value, name):
+    """Three finite real numbers as a fresh float64 array of shape (3,).
+
+    Raises TypeError for non-numbers, GlinterpError for another shape or a
+    non-finite entry.
+    """
+    array = as_float_array(value, name)
+    if array.shape != (3,):
+        raise GlinterpError(f"{name} must be 3 numbers (x, y, z), got shape {array.shape}")
+    return array.copy()
+
+
+def as_times(times, name="time"):
+    """Key times as a fresh float64 array of shape (K,), checked for the splines.
+
+    The rule, for K >= 2 keys with spacings ``h_k = t[k+1] - t[k]`` and span
+    ``S = t[K-1] - t[0]``:
+
+    * every time is a finite real number (TypeError for a non-number);
+    * strictly increasing: every ``h_k > 0`` as computed in float64;
+    * ``S <= MAX_SPAN = 1e100``: the splines' coefficients carry powers up to
+      ``h^3`` (and scipy squares and cubes spacings), which stay below 1e300;
+      a longer span (or one that overflows, as (-1e308, 1e308)) is rejected;
+    * every ``h_k >= MIN_SPACING = 1e-100``: the cubic coefficients grow like
+      ``1 / h^3``, which stays below 1e300 (5e-324 or 1e-300 apart overflows);
+    * every ``h_k >= MIN_SPACING_RATIO * S = 1e-12 S``: a spline swings between
+      the keys by up to ``S / h`` times their differences, so an extreme ratio
+      (a spacing of 1e-300 in a span of 1) turns the curve into numbers near
+      1e300 that are no pose; at 1e-12 every spacing still spans thousands of
+      float64 steps of the span.
+
+    The magnitude of the times themselves does not matter (the splines work in
+    ``t - t[k]``). Raises GlinterpError naming ``name`` and the offending key
+    index for any other violation, and for an array that is not 1-D.
+    """
+    array = as_float_array(times, name)
+    if array.ndim != 1:
+        raise GlinterpError(f"{name} must be a 1-D sequence of key times, got shape {array.shape}")
+    array = array.copy()
+    if len(array) < 2:
+        return array
+    at = array.tolist()    # Python floats: messages show 0.25, not np.float64(0.25)
+    with np.errstate(over="ignore", invalid="ignore"):
+        spacing = np.diff(array)
+        span = array[-1] - array[0]
+    _check_increasing(at, spacing, name)
+    if not span <= MAX_SPAN:
+        raise GlinterpError(f"{name}: the keys span {span:g} (key 0 at {at[0]!r} to key "
+                            f"{len(at) - 1} at {at[-1]!r}); the span must be at most {MAX_SPAN:g}")
+    smallest = max(MIN_SPACING, MIN_SPACING_RATIO * span)
+    close = np.flatnonzero(spacing < smallest)
+    if close.size:
+        k = int(close[0])
+        raise GlinterpError(
+            f"{name}: keys {k} and {k + 1} are only {spacing[k]:g} apart (at {at[k]!r} and "
+            f"{at[k + 1]!r}); every spacing must be at least {MIN_SPACING:g} and at least "
+            f"{MIN_SPACING_RATIO:g} of the span {span:g}")
+    return array
+
+
+def _check_increasing(at, spacing, name):
+    stalled = np.flatnonzero(~(spacing > 0))
+    if stalled.size:
+        k = int(stalled[0]) + 1
+        raise GlinterpError(f"{name} must be strictly increasing: key {k} has time {at[k]!r}, "
+                            f"after key {k - 1} at {at[k - 1]!r}")
 
 
 def as_metric(W, name="W"):
