@@ -211,7 +211,7 @@ def k_scaling(counts, bezier_counts, n):
                 continue
             if method != "bezier" and count not in counts:
                 continue
-            if count < glinterp.curves.MIN_KEYS[method]:
+            if count < glinterp.interpolator.MIN_KEYS[method]:
                 continue
             build_start = time.perf_counter()
             interp = interpolator(method, keys)

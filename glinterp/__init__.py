@@ -10,7 +10,10 @@ Modules, one concept each:
 - :mod:`glinterp.lie`: ``hat``, ``vee``, ``so3_exp``/``so3_log``, ``se3_exp``/``se3_log``,
   ``compose``, ``inverse``, ``between``
 - :mod:`glinterp.projection`: ``project_so3``, ``project_se3``
-- :mod:`glinterp.curves`: the ambient splines and the geodesic
+- :mod:`glinterp.splines`: the ambient splines (natural, cardinal, Bezier)
+- :mod:`glinterp.geodesic`: the piecewise SE(3) geodesic
+- :mod:`glinterp.piecewise`: segment look-up shared by every curve
+- :mod:`glinterp.sampling`: the fast chunked writer (evaluate, project, lay out)
 - :mod:`glinterp.glmatrix`: OpenGL/GLU matrices, column-major conversion
 - :mod:`glinterp.interpolator`: the :class:`Interpolator`
 - :mod:`glinterp.paper`: the paper's example keyframes
@@ -23,7 +26,7 @@ from .errors import GlinterpError, ProjectionWarning
 from .glmatrix import from_gl, look_at, rotation, to_gl, translation
 from .interpolator import METHODS, Interpolator
 from .lie import between, compose, hat, inverse, se3_exp, se3_log, so3_exp, so3_log, vee
-from .paper import PAPER_KEYS, paper_interpolator
+from .paper import PAPER_KEYS, PAPER_MATRICES, paper_interpolator
 from .projection import project_se3, project_so3
 
 __version__ = "0.1.0"
@@ -33,13 +36,39 @@ __all__ = [
     "hat", "vee", "so3_exp", "so3_log", "se3_exp", "se3_log", "compose", "inverse", "between",
     "project_so3", "project_se3",
     "translation", "rotation", "look_at", "to_gl", "from_gl",
-    "PAPER_KEYS", "paper_interpolator",
+    "PAPER_KEYS", "PAPER_MATRICES", "paper_interpolator",
     "GlinterpError", "ProjectionWarning",
     "show",
 ]
 
 
-def show(*interpolators, **options):
-    """Open the live viewer on ``interpolators`` (see :func:`viewer.show`)."""
-    from viewer import show as _show
-    return _show(*interpolators, **options)
+def show(*interpolators: Interpolator, **options) -> None:
+    """Open the live viewer on ``interpolators`` (see :func:`glinterp.viewer.show`).
+
+    The viewer is imported only here, so ``import glinterp`` needs only numpy
+    and scipy; it needs the ``viewer`` extra (moderngl, glfw, pyrr, Pillow).
+
+    Parameters
+    ----------
+    *interpolators : Interpolator
+        The curves to show.
+    **options
+        Passed to :func:`glinterp.viewer.show`.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    ImportError
+        Without the ``viewer`` extra.
+
+    Examples
+    --------
+    >>> import glinterp
+    >>> callable(glinterp.show)          # opening a window is not run here
+    True
+    """
+    from .viewer import show as viewer_show
+    return viewer_show(*interpolators, **options)

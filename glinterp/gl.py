@@ -37,10 +37,11 @@ to about 1e-6 relative to the matrix's largest entry, not to 1e-15.
 """
 
 import contextlib
-import numbers
 
 import numpy as np
+from numpy.typing import ArrayLike, DTypeLike
 
+from ._checks import as_scalar
 from .errors import GlinterpError
 from .glmatrix import to_gl
 from .interpolator import Interpolator
@@ -62,13 +63,27 @@ _CREATE_HINT = ("create one with glinterp.gl.new_interpolator(method='natural') 
 
 
 class NoCurrentInterpolatorError(RuntimeError):
-    """A GL-style function was called before any interpolator was made current."""
+    """A GL-style function was called before any interpolator was made current.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> issubclass(gl.NoCurrentInterpolatorError, RuntimeError)
+    True
+    """
 
 
 class GLContextError(RuntimeError):
     """The interpolated matrix could not be applied to OpenGL: PyOpenGL could not
     load, no GL context is current, or the current context has no fixed-function
-    matrix stack (a core profile)."""
+    matrix stack (a core profile).
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> issubclass(gl.GLContextError, RuntimeError)
+    True
+    """
 
 
 _current = None
@@ -77,7 +92,7 @@ _current = None
 # ----------------------------------------------------------------------
 # Choosing the current interpolator.
 
-def new_interpolator(method="natural", **settings):
+def new_interpolator(method: str = "natural", **settings) -> Interpolator:
     """Create an :class:`~glinterp.Interpolator`, make it current and return it.
 
     Parameters
@@ -91,14 +106,46 @@ def new_interpolator(method="natural", **settings):
     -------
     Interpolator
         The new current interpolator.
+
+    Raises
+    ------
+    TypeError, GlinterpError
+        As :class:`~glinterp.Interpolator`.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> gl.new_interpolator("geodesic") is gl.current()
+    True
     """
     return make_current(Interpolator(method, **settings))
 
 
-def make_current(interp):
+def make_current(interp: Interpolator | None) -> Interpolator | None:
     """Make ``interp`` the interpolator the GL-style functions act on; return it.
 
     ``make_current(None)`` clears it, like ``glXMakeCurrent(dpy, None, None)``.
+
+    Parameters
+    ----------
+    interp : Interpolator or None
+
+    Returns
+    -------
+    Interpolator or None
+        ``interp``.
+
+    Raises
+    ------
+    TypeError
+        ``interp`` is neither an Interpolator nor None.
+
+    Examples
+    --------
+    >>> from glinterp import Interpolator, gl
+    >>> camera = gl.make_current(Interpolator("natural"))
+    >>> gl.current() is camera
+    True
     """
     global _current
     if interp is not None and not isinstance(interp, Interpolator):
@@ -108,13 +155,26 @@ def make_current(interp):
     return interp
 
 
-def current():
+def current() -> Interpolator:
     """The current interpolator.
+
+    Returns
+    -------
+    Interpolator
 
     Raises
     ------
     NoCurrentInterpolatorError
         If none was made current, with how to create one.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> _ = gl.make_current(None)
+    >>> gl.current()
+    Traceback (most recent call last):
+    ...
+    glinterp.gl.NoCurrentInterpolatorError: no current interpolator: create one with ...
     """
     if _current is None:
         raise NoCurrentInterpolatorError(f"no current interpolator: {_CREATE_HINT}")
@@ -122,9 +182,34 @@ def current():
 
 
 @contextlib.contextmanager
-def using(interp):
+def using(interp: Interpolator | None):
     """``with using(camera): IgluLookAt(t)``: make ``interp`` current for the
-    block, then restore the previous one (even if the block raises)."""
+    block, then restore the previous one (even if the block raises).
+
+    Parameters
+    ----------
+    interp : Interpolator or None
+
+    Returns
+    -------
+    context manager
+        Yields ``interp``.
+
+    Raises
+    ------
+    TypeError
+        ``interp`` is neither an Interpolator nor None.
+
+    Examples
+    --------
+    >>> from glinterp import Interpolator, gl
+    >>> outer = gl.make_current(Interpolator())
+    >>> with gl.using(Interpolator("bezier")) as inner:
+    ...     gl.current().method
+    'bezier'
+    >>> gl.current() is outer
+    True
+    """
     previous = _current
     make_current(interp)
     try:
@@ -138,26 +223,90 @@ def using(interp):
 # *args passthrough) so Python's own TypeError names these functions; the
 # Interpolator methods raise the TypeErrors naming the OpenGL signatures.
 
-def ILoadIdentity():
-    """Reset the current interpolator's active matrix (like ``glLoadIdentity``)."""
+def ILoadIdentity() -> None:
+    """Reset the current interpolator's active matrix (like ``glLoadIdentity``).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    NoCurrentInterpolatorError
+        No current interpolator.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> interp = gl.new_interpolator()
+    >>> gl.IglTranslated(1, 0, 0); gl.ILoadIdentity()
+    >>> interp.active[0, 3]
+    np.float64(0.0)
+    """
     current().ILoadIdentity()
 
 
-def IglTranslated(*args):
+def IglTranslated(*args: float) -> None:
     """``IglTranslated(x, y, z)``: C <- C . T(x, y, z) on the current
     interpolator's active matrix, exactly as ``glTranslated``. Records only;
-    nothing is sent to OpenGL."""
+    nothing is sent to OpenGL.
+
+    Parameters
+    ----------
+    *args : float
+        ``x, y, z``.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    NoCurrentInterpolatorError, TypeError, GlinterpError
+        As :meth:`glinterp.Interpolator.IglTranslated`.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> interp = gl.new_interpolator()
+    >>> gl.IglTranslated(1, 2, 3)
+    >>> interp.active[:3, 3].tolist()
+    [1.0, 2.0, 3.0]
+    """
     current().IglTranslated(*args)
 
 
-def IglRotated(*args):
+def IglRotated(*args: float) -> None:
     """``IglRotated(angle, x, y, z)``: C <- C . R(angle in degrees, axis), exactly
     as ``glRotated`` (the axis is normalized; a zero axis is an error). Records
-    only; nothing is sent to OpenGL."""
+    only; nothing is sent to OpenGL.
+
+    Parameters
+    ----------
+    *args : float
+        ``angle, x, y, z``.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    NoCurrentInterpolatorError, TypeError, GlinterpError
+        As :meth:`glinterp.Interpolator.IglRotated`.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> interp = gl.new_interpolator()
+    >>> gl.IglRotated(180, 0, 0, 1)
+    >>> interp.active[0, 0].round(12)
+    np.float64(-1.0)
+    """
     current().IglRotated(*args)
 
 
-def IPushMatrix(time=None):
+def IPushMatrix(time: float | None = None) -> None:
     """Append the active matrix to the current interpolator as a keyframe
     (unlike ``glPushMatrix``, which saves it on the GL stack).
 
@@ -165,11 +314,28 @@ def IPushMatrix(time=None):
     ----------
     time : float, optional
         The key's time; give every key a time or none, strictly increasing.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    NoCurrentInterpolatorError, TypeError, GlinterpError
+        As :meth:`glinterp.Interpolator.IPushMatrix`.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> interp = gl.new_interpolator()
+    >>> gl.IPushMatrix()
+    >>> len(interp)
+    1
     """
     current().IPushMatrix(time=time)
 
 
-def IgluLookAt(*args, time=None, apply=None):
+def IgluLookAt(*args: float, time: float | None = None, apply: bool | None = None) -> np.ndarray | None:
     """Add a ``gluLookAt`` key, or apply the interpolated view where ``gluLookAt`` was.
 
     ``IgluLookAt(eyeX, eyeY, eyeZ, centerX, centerY, centerZ, upX, upY, upZ)``
@@ -195,6 +361,15 @@ def IgluLookAt(*args, time=None, apply=None):
         PyOpenGL is installed but no GL context is current (or it is a core
         profile without ``glMultMatrixd``); pass ``apply=False`` to only get
         the matrix.
+
+    Examples
+    --------
+    >>> from glinterp import gl
+    >>> camera = gl.new_interpolator()
+    >>> gl.IgluLookAt(0, 0, 5, 0, 0, 0, 0, 1, 0)
+    >>> gl.IgluLookAt(0, 0, 7, 0, 0, 0, 0, 1, 0)
+    >>> gl.IgluLookAt(1.0, apply=False)[2, 3]
+    np.float64(-7.0)
     """
     interp = current()
     if len(args) != 1:
@@ -208,7 +383,7 @@ def IgluLookAt(*args, time=None, apply=None):
     return matrix
 
 
-def IglMultInterpolated(t, apply=None):
+def IglMultInterpolated(t: float, apply: bool | None = None) -> np.ndarray:
     """Apply the current interpolator's matrix at ``t`` where the keyed calls applied theirs.
 
     The object equivalent of ``IgluLookAt(t)``: put it where the original
@@ -234,6 +409,17 @@ def IglMultInterpolated(t, apply=None):
     GLContextError
         Applying was asked for (or PyOpenGL is installed) but PyOpenGL cannot
         load, no GL context is current, or it has no fixed-function matrices.
+    TypeError
+        ``t`` not a number, ``apply`` not a bool or None.
+    GlinterpError
+        ``t`` non-finite or outside the domain.
+
+    Examples
+    --------
+    >>> from glinterp import gl, paper_interpolator
+    >>> _ = gl.make_current(paper_interpolator())
+    >>> gl.IglMultInterpolated(0.0, apply=False)[:3, 3].tolist()
+    [4.0, 0.0, 5.5]
     """
     interp = current()
     matrix = interp(_gl_parameter(t, "IglMultInterpolated(t)"))
@@ -245,45 +431,116 @@ def IglMultInterpolated(t, apply=None):
 apply_interpolated = IglMultInterpolated
 
 
-def inputdata(M, time=None, project=False):
+def inputdata(M: ArrayLike, *, time: float | None = None, project: bool = False) -> None:
     """Append a 4x4 rigid transform (math convention) to the current interpolator
-    as a keyframe; see :meth:`glinterp.Interpolator.inputdata`."""
+    as a keyframe; see :meth:`glinterp.Interpolator.inputdata`.
+
+    Parameters
+    ----------
+    M : array_like, shape (4, 4)
+    time : float, optional
+    project : bool
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    NoCurrentInterpolatorError
+        No current interpolator.
+    TypeError, GlinterpError
+        As :meth:`glinterp.Interpolator.inputdata`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp import gl
+    >>> interp = gl.new_interpolator("natural")
+    >>> gl.inputdata(np.eye(4))
+    >>> len(interp)
+    1
+    """
     current().inputdata(M, time=time, project=project)
 
 
-def getGLInterpolation(n, dtype=np.float64):
+def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64) -> np.ndarray:
     """``n`` samples of the current interpolator, shape (n, 16), column-major:
     row k is ready for ``glLoadMatrixd``/``glMultMatrixd`` or a uniform
-    (``dtype=np.float32`` for GPU upload)."""
+    (``dtype=np.float32`` for GPU upload).
+
+    Parameters
+    ----------
+    n : int
+    dtype : {numpy.float64, numpy.float32}
+
+    Returns
+    -------
+    ndarray, shape (n, 16)
+
+    Raises
+    ------
+    NoCurrentInterpolatorError
+        No current interpolator.
+    TypeError, GlinterpError
+        As :meth:`glinterp.Interpolator.getGLInterpolation`.
+
+    Examples
+    --------
+    >>> from glinterp import gl, paper_interpolator
+    >>> _ = gl.make_current(paper_interpolator())
+    >>> gl.getGLInterpolation(11).shape
+    (11, 16)
+    """
     return current().getGLInterpolation(n, dtype=dtype)
 
 
-def column_major(t, dtype=np.float32):
+def column_major(t: float, dtype: DTypeLike = np.float32) -> np.ndarray:
     """The current interpolator's matrix at ``t`` as 16 column-major numbers.
 
     What ``glUniformMatrix4fv(loc, 1, GL_FALSE, ...)`` and a moderngl ``mat4``
     uniform (``prog["model"].write(column_major(t))``) expect.
 
+    Parameters
+    ----------
+    t : float
+        Inside the current interpolator's domain.
+    dtype : {numpy.float32, numpy.float64}
+
     Returns
     -------
     ndarray, shape (16,)
+
+    Raises
+    ------
+    NoCurrentInterpolatorError
+        No current interpolator.
+    TypeError, GlinterpError
+        A bad ``t`` or ``dtype``.
+
+    Examples
+    --------
+    >>> from glinterp import gl, paper_interpolator
+    >>> _ = gl.make_current(paper_interpolator())
+    >>> gl.column_major(0.0)[12:].tolist()
+    [4.0, 0.0, 5.5, 1.0]
     """
-    return to_gl(current()(_gl_parameter(t, "column_major(t)")), dtype=dtype)
+    matrix = current()(_gl_parameter(t, "column_major(t)"))
+    return to_gl(matrix, dtype=_column_dtype(dtype))
 
 
 # ----------------------------------------------------------------------
 # Applying to OpenGL (PyOpenGL imported lazily, only here).
 
 def _gl_parameter(t, signature):
-    """``t`` as a float, with a TypeError naming ``signature`` for a non-number."""
-    if isinstance(t, (bool, np.bool_)) or not isinstance(t, numbers.Real):
-        raise TypeError(f"{signature}: t must be a number, got {type(t).__name__} {t!r}")
-    return float(t)
+    """``t`` as a float: TypeError for a non-number, GlinterpError if not finite,
+    both naming ``signature``."""
+    return as_scalar(t, f"{signature}: t")
 
 
 def _maybe_apply(matrix, apply, call):
     if apply is not None and not isinstance(apply, (bool, np.bool_)):
-        raise GlinterpError(f"{call}: apply must be True, False or None, got {apply!r}")
+        raise TypeError(f"{call}: apply must be True, False or None, got {type(apply).__name__} {apply!r}")
     if apply is not None and not apply:
         return
     gl = _pyopengl()
@@ -335,3 +592,14 @@ def _mult_matrix(gl, matrix, call):
             f"{call}: glMultMatrixd failed ({exc.description!r}): the current context has no "
             "fixed-function matrix stack (a core profile?); in modern code upload "
             "column_major(t) as a uniform, or pass apply=False") from exc
+
+
+def _column_dtype(dtype):
+    """float32 or float64, else TypeError (not a dtype) or GlinterpError (another dtype)."""
+    try:
+        dtype = np.dtype(dtype)
+    except TypeError as exc:
+        raise TypeError(f"column_major(t): dtype must be numpy.float32 or numpy.float64, got {dtype!r}") from exc
+    if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
+        raise GlinterpError(f"column_major(t): dtype must be numpy.float32 or numpy.float64, got {dtype}")
+    return dtype

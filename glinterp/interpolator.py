@@ -1,19 +1,30 @@
 """The keyframe :class:`Interpolator`, with the paper's OpenGL-style calls."""
 
-import numbers
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike, DTypeLike
 
-from ._checks import as_count, as_float_array, as_metric, as_scalar
-from .curves import MIN_KEYS, BezierCurve, CardinalCurve, GeodesicCurve, NaturalCurve, SE3Curve
+from ._checks import as_count, as_flag, as_float_array, as_metric, as_point3, as_scalar, as_times
 from .errors import GlinterpError
-from .glmatrix import look_at, rotation, to_gl, translation
-from .lie import _se3_inverse
+from .geodesic import GeodesicCurve
+from .glmatrix import look_at, rotation, translation
+from .lie import inverse
 from .projection import project_se3
+from .sampling import CHUNK, SE3Curve
+from .splines import BezierCurve, CardinalCurve, NaturalCurve
 
-__all__ = ["Interpolator", "METHODS"]
+__all__ = ["Interpolator", "METHODS", "MIN_KEYS"]
 
+#: The interpolation methods, in the order of the paper.
 METHODS = ("natural", "cardinal", "bezier", "geodesic")
+
+#: How many keys each method needs to define a curve at all.
+MIN_KEYS = {"natural": 2, "cardinal": 4, "bezier": 2, "geodesic": 2}
+
+# Curves whose coefficients reach this bound could overflow float64 when
+# evaluated (a few products and sums of them): refused with a clear error.
+_CURVE_BOUND = 1e300
 
 # A key given as a matrix must be rigid to this precision (a float32 round trip,
 # e.g. glGetFloatv, keeps R^T R = I to ~1e-7); beyond it, opt in to projection.
@@ -57,7 +68,19 @@ class Interpolator:
     keys : array_like, shape (K, 4, 4), optional
         Initial keyframes, validated like :meth:`inputdata`.
     times : array_like, shape (K,), optional
-        Key times for ``keys``, strictly increasing.
+        Key times for ``keys``: finite, strictly increasing, with spacings and
+        span that float64 splines can represent.
+    from_look_at : sequence of bool, optional
+        One flag per key in ``keys``: which keys are ``gluLookAt`` view
+        matrices (see :attr:`is_view_path`). Default all False.
+
+    Raises
+    ------
+    TypeError
+        A setting of the wrong type (``tension="x"``, ``interpolate_inverse=1``).
+    GlinterpError
+        A bad value, naming the argument: unknown method, a W that is not
+        symmetric positive definite, non-rigid keys, bad key times.
 
     Notes
     -----
@@ -80,12 +103,16 @@ class Interpolator:
     ...     interp.IglTranslated(*position)
     ...     interp.IglRotated(angle, 1, 0, 0)
     ...     interp.IPushMatrix()
+    >>> interp
+    <Interpolator natural: 4 keys without times, tension 0.0, interpolate_inverse False>
     >>> interp.getGLInterpolation(11).shape
     (11, 16)
     """
 
-    def __init__(self, method="natural", W=None, tension=0.0, interpolate_inverse=False,
-                 keys=None, times=None):
+    def __init__(self, method: str = "natural", *, W: ArrayLike | None = None,
+                 tension: float = 0.0, interpolate_inverse: bool = False,
+                 keys: ArrayLike | None = None, times: ArrayLike | None = None,
+                 from_look_at: Sequence[bool] | None = None):
         self.method = method
         self.W = W
         self.tension = tension
@@ -96,28 +123,39 @@ class Interpolator:
         self._from_look_at = []   # True for keys added by IgluLookAt
         self._curve = None
         if keys is not None:
-            self._add_many(keys, times)
-        elif times is not None:
-            raise GlinterpError("times was given without keys")
+            self._add_many(keys, times, from_look_at)
+        elif times is not None or from_look_at is not None:
+            raise GlinterpError(f"{'times' if times is not None else 'from_look_at'} was given without keys")
 
     # ------------------------------------------------------------------
     # Settings: validated on assignment; changing one rebuilds the curve.
 
     @property
-    def method(self):
-        """The interpolation method, one of :data:`METHODS`."""
+    def method(self) -> str:
+        """The interpolation method, one of :data:`METHODS`.
+
+        >>> Interpolator("bezier").method
+        'bezier'
+        """
         return self._method
 
     @method.setter
     def method(self, value):
-        if not isinstance(value, str) or value not in METHODS:
+        if not isinstance(value, str):
+            raise TypeError(f"method must be a string, one of {', '.join(map(repr, METHODS))}, "
+                            f"got {type(value).__name__} {value!r}")
+        if value not in METHODS:
             raise GlinterpError(f"method must be one of {', '.join(map(repr, METHODS))}, got {value!r}")
         self._method = value
         self._curve = None
 
     @property
-    def W(self):
-        """The projection metric (a copy), shape (3, 3)."""
+    def W(self) -> np.ndarray:
+        """The projection metric (a copy), shape (3, 3).
+
+        >>> Interpolator().W.tolist()[0]
+        [1.0, 0.0, 0.0]
+        """
         return self._W.copy()
 
     @W.setter
@@ -126,8 +164,12 @@ class Interpolator:
         self._curve = None
 
     @property
-    def tension(self):
-        """The cardinal-spline tension."""
+    def tension(self) -> float:
+        """The cardinal-spline tension.
+
+        >>> Interpolator("cardinal", tension=0.5).tension
+        0.5
+        """
         return self._tension
 
     @tension.setter
@@ -136,30 +178,54 @@ class Interpolator:
         self._curve = None
 
     @property
-    def interpolate_inverse(self):
-        """Whether the inverses of the keys are interpolated (camera poses)."""
+    def interpolate_inverse(self) -> bool:
+        """Whether the inverses of the keys are interpolated (camera poses).
+
+        >>> Interpolator(interpolate_inverse=True).interpolate_inverse
+        True
+        """
         return self._interpolate_inverse
 
     @interpolate_inverse.setter
     def interpolate_inverse(self, value):
-        if not isinstance(value, (bool, np.bool_)):
-            raise GlinterpError(f"interpolate_inverse must be True or False, got {value!r}")
-        self._interpolate_inverse = bool(value)
+        self._interpolate_inverse = as_flag(value, "interpolate_inverse")
         self._curve = None
 
-    def copy(self, **changes):
+    def copy(self, **changes) -> "Interpolator":
         """A new Interpolator with the same keys and settings, ``changes`` applied.
 
-        >>> cardinal = interp.copy(method="cardinal", tension=0.5)  # doctest: +SKIP
+        Parameters
+        ----------
+        **changes
+            New values for ``method``, ``W``, ``tension``, ``interpolate_inverse``.
+
+        Returns
+        -------
+        Interpolator
+            Independent of this one (keys and active matrix copied).
+
+        Raises
+        ------
+        TypeError
+            An unknown setting name, or a setting of the wrong type.
+        GlinterpError
+            A bad setting value.
+
+        Examples
+        --------
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator().copy(method="cardinal", tension=0.5)
+        <Interpolator cardinal: 4 keys without times, tension 0.5, interpolate_inverse False>
         """
         settings = dict(method=self.method, W=self._W, tension=self.tension,
                         interpolate_inverse=self.interpolate_inverse)
         unknown = set(changes) - set(settings)
         if unknown:
-            raise GlinterpError(f"copy() got unknown setting(s) {sorted(unknown)}; "
-                                f"settings are {sorted(settings)}")
+            raise TypeError(f"copy() got unknown setting(s) {sorted(unknown)}; "
+                            f"settings are {sorted(settings)}")
         settings.update(changes)
-        clone = Interpolator(**settings)
+        method = settings.pop("method")
+        clone = Interpolator(method, **settings)
         clone._active = self._active.copy()
         clone._keys = [k.copy() for k in self._keys]
         clone._times = list(self._times)
@@ -169,34 +235,118 @@ class Interpolator:
     # ------------------------------------------------------------------
     # The paper's OpenGL-style calls.
 
-    def ILoadIdentity(self):
-        """Reset the active matrix to the identity (like ``glLoadIdentity``)."""
+    def ILoadIdentity(self) -> None:
+        """Reset the active matrix to the identity (like ``glLoadIdentity``).
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TypeError
+            If called with arguments (Python's error).
+
+        Examples
+        --------
+        >>> interp = Interpolator()
+        >>> interp.IglTranslated(1, 2, 3)
+        >>> interp.ILoadIdentity()
+        >>> interp.active.tolist()[0]
+        [1.0, 0.0, 0.0, 0.0]
+        """
         self._active = np.eye(4)
 
-    def IglTranslated(self, *args):
-        """``IglTranslated(x, y, z)``: C <- C . T(x, y, z), exactly as ``glTranslated``."""
-        x, y, z = _gl_numbers("IglTranslated(x, y, z)", args, ("x", "y", "z"))
-        self._active = self._active @ translation(x, y, z)
+    def IglTranslated(self, *args: float) -> None:
+        """``IglTranslated(x, y, z)``: C <- C . T(x, y, z), exactly as ``glTranslated``.
 
-    def IglRotated(self, *args):
+        Parameters
+        ----------
+        *args : float
+            ``x, y, z``.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TypeError
+            Not three real numbers.
+        GlinterpError
+            A non-finite number, or a product that overflows float64 (the
+            active matrix then stays as it was).
+
+        Examples
+        --------
+        >>> interp = Interpolator()
+        >>> interp.IglTranslated(1, 2, 3)
+        >>> interp.active[:3, 3].tolist()
+        [1.0, 2.0, 3.0]
+        """
+        x, y, z = _gl_numbers("IglTranslated(x, y, z)", args, ("x", "y", "z"))
+        self._set_active(self._active @ translation(x, y, z), "IglTranslated(x, y, z)")
+
+    def IglRotated(self, *args: float) -> None:
         """``IglRotated(angle, x, y, z)``: C <- C . R, exactly as ``glRotated``.
 
-        ``angle`` is in degrees; the axis is normalized (a zero axis is an error).
+        Parameters
+        ----------
+        *args : float
+            ``angle`` in degrees, then the axis ``x, y, z`` (normalized; a zero
+            axis is an error).
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TypeError
+            Not four real numbers.
+        GlinterpError
+            A non-finite number, a zero axis, or a product that overflows
+            float64 (the active matrix then stays as it was).
+
+        Examples
+        --------
+        >>> interp = Interpolator()
+        >>> interp.IglRotated(90, 0, 0, 1)
+        >>> interp.active[:2, :2].round(12).tolist()
+        [[0.0, -1.0], [1.0, 0.0]]
         """
         angle, x, y, z = _gl_numbers("IglRotated(angle, x, y, z)", args, ("angle", "x", "y", "z"))
-        self._active = self._active @ rotation(angle, x, y, z)
+        self._set_active(self._active @ rotation(angle, x, y, z), "IglRotated(angle, x, y, z)")
 
-    def IPushMatrix(self, time=None):
+    def IPushMatrix(self, time: float | None = None) -> None:
         """Append the active matrix as a keyframe (unlike ``glPushMatrix``).
 
         Parameters
         ----------
         time : float, optional
             The key's time; give every key a time or none, strictly increasing.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TypeError
+            A ``time`` that is not a real number.
+        GlinterpError
+            A bad ``time`` (non-finite, not increasing, too close or too far).
+
+        Examples
+        --------
+        >>> interp = Interpolator()
+        >>> interp.IPushMatrix(time=0.5)
+        >>> interp.key_times.tolist()
+        [0.5]
         """
         self._append(self._active.copy(), time, from_look_at=False)
 
-    def IgluLookAt(self, *args, time=None):
+    def IgluLookAt(self, *args: float, time: float | None = None) -> np.ndarray | None:
         """Append a ``gluLookAt`` view matrix as a key, or evaluate the curve.
 
         ``IgluLookAt(eyeX, eyeY, eyeZ, centerX, centerY, centerZ, upX, upY, upZ)``
@@ -204,6 +354,34 @@ class Interpolator:
         leaves the active matrix alone. ``IgluLookAt(t)``, with one number,
         returns the interpolated 4x4 at parameter ``t``: the matrix to apply
         where the original program called ``gluLookAt``.
+
+        Parameters
+        ----------
+        *args : float
+            Nine numbers (a key) or one (``t``).
+        time : float, optional
+            The new key's time (only with nine numbers).
+
+        Returns
+        -------
+        ndarray, shape (4, 4), or None
+            The interpolated matrix at ``t``; None when a key was added.
+
+        Raises
+        ------
+        TypeError
+            A wrong number of arguments or a non-number.
+        GlinterpError
+            Bad values (non-finite, eye at center, up along the view), or ``t``
+            outside :attr:`domain`.
+
+        Examples
+        --------
+        >>> interp = Interpolator()
+        >>> interp.IgluLookAt(0, 0, 5, 0, 0, 0, 0, 1, 0)
+        >>> interp.IgluLookAt(5, 0, 0, 0, 0, 0, 0, 1, 0)
+        >>> interp.is_view_path, float(interp.IgluLookAt(0.0)[2, 3])
+        (True, -5.0)
         """
         if len(args) == 1:
             if time is not None:
@@ -217,8 +395,9 @@ class Interpolator:
         v = _gl_numbers("IgluLookAt(eyeX, eyeY, eyeZ, centerX, centerY, centerZ, upX, upY, upZ)",
                         args, names)
         self._append(look_at(v[0:3], v[3:6], v[6:9]), time, from_look_at=True)
+        return None
 
-    def inputdata(self, M, time=None, project=False):
+    def inputdata(self, M: ArrayLike, *, time: float | None = None, project: bool = False) -> None:
         """Append a 4x4 rigid transform (math convention) as a keyframe.
 
         Parameters
@@ -231,24 +410,63 @@ class Interpolator:
         project : bool
             Opt in to accept a near-rigid matrix (finite, det > 0, bottom row
             [0, 0, 0, 1]) by storing its projection onto SE(3) instead.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TypeError
+            ``M`` not numeric, ``time`` not a number, ``project`` not a bool.
+        GlinterpError
+            ``M`` not finite, not 4x4 or not rigid; a bad ``time``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> interp = Interpolator()
+        >>> interp.inputdata(np.eye(4), time=0.0)
+        >>> interp.inputdata(np.diag([1.0, 1.0, 1.001, 1.0]), time=1.0, project=True)
+        >>> interp.keys[1, 2, 2]
+        np.float64(1.0)
         """
+        project = as_flag(project, "project")
         self._append(_rigid_key(M, "M", project), time, from_look_at=False)
 
-    def getGLInterpolation(self, n, dtype=np.float64):
+    def getGLInterpolation(self, n: int, *, dtype: DTypeLike = np.float64) -> np.ndarray:
         """``n`` samples in OpenGL's column-major order.
+
+        Parameters
+        ----------
+        n : int
+            Number of samples, at ``t = linspace(t_start, t_end, n)``.
+        dtype : {numpy.float64, numpy.float32}
+            float32 for GPU upload (rounded once from the float64 result).
 
         Returns
         -------
         ndarray, shape (n, 16)
-            Row k is sample k at ``t = linspace(t0, t1, n)[k]``, ready for
-            ``glLoadMatrixd``/``glMultMatrixd`` or a moderngl uniform; pass
-            ``dtype=np.float32`` for GPU upload.
+            Row k is sample k, ``M.T.ravel()``, ready for
+            ``glLoadMatrixd``/``glMultMatrixd`` or a moderngl uniform.
+
+        Raises
+        ------
+        TypeError
+            ``n`` not an integer, ``dtype`` not a dtype.
+        GlinterpError
+            ``n < 1``, another dtype than float32/float64, too few keys, or
+            a curve that overflows float64.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator().getGLInterpolation(3, dtype=np.float32)[0, 12:].tolist()
+        [4.0, 0.0, 5.5, 1.0]
         """
-        if np.dtype(dtype).kind != "f":
-            return to_gl(self.sample(n), dtype=dtype)
-        # Fast path: the poses are written column-major (and cast) straight
-        # into the result, with no (n, 4, 4) intermediate.
         n = as_count(n, "n")
+        dtype = _float_dtype(dtype)
         curve = self._build()
         out = np.zeros((n, 16), dtype=dtype)
         curve.write(np.linspace(*curve.domain, n), out, gl=True, zeroed=True)
@@ -258,75 +476,281 @@ class Interpolator:
     # Pythonic interface.
 
     @property
-    def keys(self):
-        """A copy of the keyframes, shape (K, 4, 4)."""
+    def keys(self) -> np.ndarray:
+        """A copy of the keyframes, shape (K, 4, 4).
+
+        >>> Interpolator(keys=[np.eye(4)]).keys.shape
+        (1, 4, 4)
+        """
         return np.array(self._keys).reshape(-1, 4, 4)
 
     @property
-    def times(self):
-        """The knot of every key, shape (K,): given times, or the uniform default."""
+    def times(self) -> np.ndarray:
+        """The knot of every key, shape (K,): given times, or the uniform default.
+
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator().times.round(3).tolist()
+        [0.0, 0.333, 0.667, 1.0]
+        """
         return self._knots(len(self._keys))
 
     @property
-    def domain(self):
-        """``(t_start, t_end)``, the range of ``t`` the curve covers."""
+    def key_times(self) -> np.ndarray | None:
+        """The times given with the keys, shape (K,), or None if they have none.
+
+        >>> Interpolator(keys=np.stack([np.eye(4)] * 2), times=[1.0, 3.0]).key_times.tolist()
+        [1.0, 3.0]
+        >>> Interpolator().key_times is None
+        True
+        """
+        if not self._keys or self._times[0] is None:
+            return None
+        return np.array(self._times, dtype=np.float64)
+
+    @property
+    def from_look_at(self) -> tuple[bool, ...]:
+        """Which keys came from ``IgluLookAt`` (view matrices), one bool per key.
+
+        >>> Interpolator(keys=np.stack([np.eye(4)] * 2), from_look_at=[True, False]).from_look_at
+        (True, False)
+        """
+        return tuple(self._from_look_at)
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        """``(t_start, t_end)``, the range of ``t`` the curve covers.
+
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator().domain
+        (0.0, 1.0)
+        """
         return self._build().domain
 
     @property
-    def active(self):
-        """A copy of the active matrix the GL-style calls build, shape (4, 4)."""
+    def active(self) -> np.ndarray:
+        """A copy of the active matrix the GL-style calls build, shape (4, 4).
+
+        >>> Interpolator().active.shape
+        (4, 4)
+        """
         return self._active.copy()
 
     @property
-    def is_view_path(self):
-        """True when every key came from ``IgluLookAt``: a camera path."""
+    def is_view_path(self) -> bool:
+        """True when every key came from ``IgluLookAt``: a camera path.
+
+        >>> Interpolator(keys=[np.eye(4)]).is_view_path
+        False
+        """
         return bool(self._from_look_at) and all(self._from_look_at)
 
-    def __len__(self):
+    def __len__(self) -> int:
+        """The number of keys.
+
+        >>> from glinterp import paper_interpolator
+        >>> len(paper_interpolator())
+        4
+        """
         return len(self._keys)
 
-    def __call__(self, t):
-        """The interpolated transform at ``t``: scalar -> (4, 4), array (...) -> (..., 4, 4)."""
+    def __call__(self, t: ArrayLike) -> np.ndarray:
+        """The interpolated transform at ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Inside :attr:`domain`.
+
+        Returns
+        -------
+        ndarray, shape (4, 4) for a scalar, (..., 4, 4) for an array (...)
+
+        Raises
+        ------
+        TypeError
+            ``t`` not numeric.
+        GlinterpError
+            ``t`` non-finite or outside :attr:`domain`; too few keys.
+
+        Examples
+        --------
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator()(0.0)[:3, 3].tolist()
+        [4.0, 0.0, 5.5]
+        """
         curve = self._build()
         t_array = as_float_array(t, "t")
         t_flat = _check_in_domain(t_array.reshape(-1), curve.domain)
         return curve(t_flat).reshape(t_array.shape + (4, 4))
 
-    def sample(self, n):
-        """``n`` transforms at ``t = linspace(t_start, t_end, n)``, shape (n, 4, 4)."""
+    def sample(self, n: int) -> np.ndarray:
+        """``n`` transforms at ``t = linspace(t_start, t_end, n)``.
+
+        Parameters
+        ----------
+        n : int
+            At least 1.
+
+        Returns
+        -------
+        ndarray, shape (n, 4, 4)
+
+        Raises
+        ------
+        TypeError
+            ``n`` not an integer.
+        GlinterpError
+            ``n < 1``, too few keys, or a curve that overflows float64.
+
+        Examples
+        --------
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator().sample(11).shape
+        (11, 4, 4)
+        """
         n = as_count(n, "n")
         curve = self._build()
         out = np.zeros((n, 4, 4))
         curve.write(np.linspace(*curve.domain, n), out, zeroed=True)
         return out
 
-    def positions(self, n):
-        """The translation column of ``n`` samples, shape (n, 3): the path polyline."""
-        return self.sample(n)[:, :3, 3]
+    def positions(self, n: int) -> np.ndarray:
+        """The translation column of ``n`` samples: the path polyline.
 
-    def eye_positions(self, n):
-        """Where the camera is, for view-matrix keys: ``inverse(sample)[:, :3, 3]``, shape (n, 3)."""
-        return _se3_inverse(self.sample(n))[:, :3, 3]
+        Parameters
+        ----------
+        n : int
+            At least 1.
 
-    # snake_case aliases, for Python users.
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            A compact array (no (n, 4, 4) kept alive).
+
+        Raises
+        ------
+        TypeError
+            ``n`` not an integer.
+        GlinterpError
+            As for :meth:`sample`.
+
+        Examples
+        --------
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator().positions(2).round(12) + 0.0
+        array([[4. , 0. , 5.5],
+               [0. , 4. , 5.5]])
+        """
+        return self._translations(n, inverse=False)
+
+    def eye_positions(self, n: int) -> np.ndarray:
+        """Where the camera is, for view-matrix keys: ``-R^T p`` of ``n`` samples.
+
+        Parameters
+        ----------
+        n : int
+            At least 1.
+
+        Returns
+        -------
+        ndarray, shape (n, 3)
+            The translation of each sample's inverse, computed from ``R`` and
+            ``p`` in the sampling pass (no inverse matrices are built).
+
+        Raises
+        ------
+        TypeError
+            ``n`` not an integer.
+        GlinterpError
+            As for :meth:`sample`.
+
+        Examples
+        --------
+        >>> interp = Interpolator()
+        >>> interp.IgluLookAt(0, 0, 5, 0, 0, 0, 0, 1, 0)
+        >>> interp.IgluLookAt(0, 0, 9, 0, 0, 0, 0, 1, 0)
+        >>> interp.eye_positions(3).round(12) + 0.0
+        array([[0., 0., 5.],
+               [0., 0., 7.],
+               [0., 0., 9.]])
+        """
+        return self._translations(n, inverse=True)
+
+    # snake_case aliases of the paper's names, for Python users (one each).
     load_identity = ILoadIdentity
     translate = IglTranslated
     rotate = IglRotated
     push_matrix = IPushMatrix
     input_data = inputdata
-    add_key = inputdata
     get_gl_interpolation = getGLInterpolation
 
-    def look_at(self, eye, center, up, time=None):
-        """Append ``gluLookAt(*eye, *center, *up)``'s view matrix as a key."""
-        self.IgluLookAt(*_point3(eye, "eye"), *_point3(center, "center"), *_point3(up, "up"), time=time)
+    def look_at(self, eye: ArrayLike, center: ArrayLike, up: ArrayLike, *,
+                time: float | None = None) -> None:
+        """Append ``gluLookAt(*eye, *center, *up)``'s view matrix as a key
+        (the snake_case form of :meth:`IgluLookAt`, adding a key).
 
-    def __repr__(self):
-        return (f"Interpolator(method={self.method!r}, keys={len(self._keys)}, "
-                f"tension={self.tension}, interpolate_inverse={self.interpolate_inverse})")
+        Parameters
+        ----------
+        eye, center, up : array_like, shape (3,)
+        time : float, optional
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        TypeError
+            Non-numeric points or time.
+        GlinterpError
+            Bad points (non-finite, wrong shape, eye at center).
+
+        Examples
+        --------
+        >>> interp = Interpolator()
+        >>> interp.look_at((0, 0, 5), (0, 0, 0), (0, 1, 0))
+        >>> interp.from_look_at
+        (True,)
+        """
+        self.IgluLookAt(*as_point3(eye, "eye").tolist(), *as_point3(center, "center").tolist(),
+                        *as_point3(up, "up").tolist(), time=time)
+
+    def __repr__(self) -> str:
+        """``<Interpolator METHOD: K keys with/without times, settings>``.
+
+        >>> Interpolator("geodesic", W=np.diag([1.0, 2.0, 3.0]))
+        <Interpolator geodesic: 0 keys without times, W [[1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 3.0]], tension 0.0, interpolate_inverse False>
+        """
+        has_times = bool(self._keys) and self._times[0] is not None
+        parts = [f"{len(self._keys)} key{'s' * (len(self._keys) != 1)} "
+                 f"{'with' if has_times else 'without'} times"]
+        if not np.array_equal(self._W, np.eye(3)):
+            parts.append(f"W {self._W.tolist()}")
+        parts.append(f"tension {self.tension!r}")
+        parts.append(f"interpolate_inverse {self.interpolate_inverse}")
+        return f"<Interpolator {self.method}: {', '.join(parts)}>"
 
     # ------------------------------------------------------------------
     # Internals.
+
+    def _set_active(self, product, call):
+        if not np.isfinite(product).all():
+            raise GlinterpError(f"{call}: the active matrix would overflow float64 (largest entry "
+                                f"now {np.abs(self._active).max():g}); it is left as it was")
+        self._active = product
+
+    def _translations(self, n, inverse):
+        """Translations of ``n`` samples (of their inverses), written chunk by chunk."""
+        n = as_count(n, "n")
+        curve = self._build()
+        t = np.linspace(*curve.domain, n)
+        out = np.empty((n, 3))
+        buffer = np.zeros((min(n, CHUNK), 4, 4))
+        for start in range(0, n, CHUNK):
+            stop = min(start + CHUNK, n)
+            curve.write(t[start:stop], buffer[:stop - start], inverse=inverse, zeroed=True)
+            out[start:stop] = buffer[:stop - start, :3, 3]
+        return out
 
     def _append(self, key, time, from_look_at):
         if time is not None:
@@ -337,19 +761,27 @@ class Interpolator:
         self._from_look_at.append(from_look_at)
         self._curve = None
 
-    def _add_many(self, keys, times):
+    def _add_many(self, keys, times, from_look_at):
         keys = as_float_array(keys, "keys", (4, 4))
         if keys.ndim != 3:
             raise GlinterpError(f"keys must have shape (K, 4, 4), got shape {keys.shape}")
         if times is not None:
-            times = as_float_array(times, "times")
+            times = as_times(times, "times")
             if times.shape != (len(keys),):
                 raise GlinterpError(f"times must have shape ({len(keys)},), one per key, got shape {times.shape}")
+        flags = [False] * len(keys)
+        if from_look_at is not None:
+            if isinstance(from_look_at, (str, bytes)) or not isinstance(from_look_at, (Sequence, np.ndarray)):
+                raise TypeError(f"from_look_at must be a sequence of bools, got {type(from_look_at).__name__}")
+            flags = [as_flag(flag, f"from_look_at[{k}]") for k, flag in enumerate(from_look_at)]
+            if len(flags) != len(keys):
+                raise GlinterpError(f"from_look_at must have one flag per key ({len(keys)}), got {len(flags)}")
         # Validate the whole stack at once: per-key checks cost ~15 us each,
         # which dominated building an Interpolator from 10,000 keys.
         _check_rigid(keys, lambda k: f"keys[{k}]")
-        for k, key in enumerate(keys.copy()):
-            self._append(key, None if times is None else float(times[k]), from_look_at=False)
+        self._keys = list(keys.copy())
+        self._times = [None] * len(keys) if times is None else times.tolist()
+        self._from_look_at = flags
 
     def _check_time(self, time):
         k = len(self._keys)
@@ -360,9 +792,8 @@ class Interpolator:
                 f"time: give every key a time or none; key {k} has "
                 f"{'none' if time is None else 'one'} but the earlier keys "
                 f"{'do' if time is None else 'do not'}")
-        if time is not None and not time > self._times[-1]:
-            raise GlinterpError(f"time must be strictly increasing: key {k} has time {time}, "
-                                f"after key {k - 1} at {self._times[-1]}")
+        if time is not None:
+            as_times(self._times + [time], "time")
 
     def _knots(self, count):
         if count and self._times[0] is not None:
@@ -388,36 +819,47 @@ class Interpolator:
                 "with IPushMatrix(), IgluLookAt(eye..., center..., up...) or inputdata(M)")
         keys = np.array(self._keys)
         if self.interpolate_inverse:
-            keys = _se3_inverse(keys)
+            keys = inverse(keys, check=False)
+            _check_curve_bound(keys[:, :3, 3], "keys (their inverses' translations)")
         times = self._knots(count)
+        with np.errstate(over="ignore", invalid="ignore"):
+            curve = self._curve_of(times, keys)
+        return _InverseCurve(curve) if self.interpolate_inverse else curve
+
+    def _curve_of(self, times, keys):
+        """The method's SE(3) curve of ``keys``; a clear error if it would overflow."""
         if self.method == "geodesic":
             curve = GeodesicCurve(times, keys)
+            _check_curve_bound(curve.coefficient_bound(), "keys")
+            return curve
+        values = keys[:, :3, :].reshape(len(keys), 12)
+        if self.method == "natural":
+            ambient = NaturalCurve(times, values)
+        elif self.method == "cardinal":
+            _check_curve_bound(values[2:] - values[:-2], "keys")
+            ambient = CardinalCurve(times, values, self.tension)
+            _check_curve_bound(ambient.coefficient_bound(), f"tension ({self.tension!r})")
         else:
-            values = keys[:, :3, :].reshape(count, 12)
-            if self.method == "natural":
-                ambient = NaturalCurve(times, values)
-            elif self.method == "cardinal":
-                ambient = CardinalCurve(times, values, self.tension)
-            else:
-                ambient = BezierCurve(times, values)
-            curve = _ProjectedCurve(ambient, self._W)
-        return _InverseCurve(curve) if self.interpolate_inverse else curve
+            ambient = BezierCurve(times, values)
+        _check_curve_bound(ambient.coefficient_bound(), "keys")
+        _check_curve_bound(ambient.coefficient_bound() * np.abs(self._W).max(), "W")
+        return _ProjectedCurve(ambient, self._W)
 
 
 class _ProjectedCurve(SE3Curve):
     """An ambient curve on the 12 entries of the 3x4 block, projected onto SE(3).
 
     Evaluation goes through the ambient curve's fused fast path
-    (``projected_poses``: per-segment BLAS evaluation, Newton polar projection
+    (``pose_writer``: per-segment BLAS evaluation, Newton polar projection
     in place, SVD for the matrices it does not accept), equal to
     ``project_se3(ambient(t), W)`` to ~1e-12.
     """
 
     def __init__(self, ambient, W):
         self.domain = ambient.domain
-        self._poses = ambient.projected_poses(W)
+        self._poses = ambient.pose_writer(W)
 
-    def write(self, t, out, gl=False, inverse=False, zeroed=False):
+    def write(self, t, out, *, gl=False, inverse=False, zeroed=False):
         """Samples at ``t`` (n,) into ``out`` (n, 4, 4) or (n, 16) (``gl``: column-major)."""
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
 
@@ -429,31 +871,34 @@ class _InverseCurve(SE3Curve):
         self._curve = curve
         self.domain = curve.domain
 
-    def write(self, t, out, gl=False, inverse=False, zeroed=False):
+    def write(self, t, out, *, gl=False, inverse=False, zeroed=False):
         """As the inner curve's ``write``, with every sample inverted (in the same pass)."""
         self._curve.write(t, out, gl=gl, inverse=not inverse, zeroed=zeroed)
+
+
+def _check_curve_bound(values, name):
+    """Raise, naming ``name``, if ``values`` (coefficient magnitudes) may overflow float64."""
+    bound = np.max(np.abs(values))
+    if not bound < _CURVE_BOUND:
+        raise GlinterpError(f"{name}: the curve would overflow float64 (coefficients reach "
+                            f"{bound:.3g}, the limit is {_CURVE_BOUND:g}); scale the keys down")
+
+
+def _float_dtype(dtype):
+    try:
+        dtype = np.dtype(dtype)
+    except TypeError as exc:
+        raise TypeError(f"dtype must be numpy.float32 or numpy.float64, got {dtype!r} ({exc})") from None
+    if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
+        raise GlinterpError(f"dtype must be numpy.float32 or numpy.float64, got {dtype}")
+    return dtype
 
 
 def _gl_numbers(signature, args, names):
     """Numbers from a GL-style call, with OpenGL's signature in every error."""
     if len(args) != len(names):
         raise TypeError(f"{signature} takes {len(names)} number{'s' * (len(names) > 1)}, got {len(args)}")
-    values = []
-    for name, value in zip(names, args):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-            raise TypeError(f"{signature}: {name} must be a number, got {type(value).__name__} {value!r}")
-        value = float(value)
-        if not np.isfinite(value):
-            raise GlinterpError(f"{signature}: {name} must be finite, got {value}")
-        values.append(value)
-    return values
-
-
-def _point3(value, name):
-    array = as_float_array(value, name)
-    if array.shape != (3,):
-        raise GlinterpError(f"{name} must be 3 numbers (x, y, z), got shape {array.shape}")
-    return [float(v) for v in array]
+    return [as_scalar(value, f"{signature}: {name}") for name, value in zip(names, args)]
 
 
 def _rigid_key(M, name, project):

@@ -15,10 +15,11 @@ the exact SVD path, so the result equals the SVD projection everywhere.
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._checks import as_float_array, as_metric
-from ._polar import CHUNK, rotation_factor_soa, scratch
 from .errors import GlinterpError, ProjectionWarning
+from .sampling import newton_rotations
 
 __all__ = ["project_so3", "project_se3"]
 
@@ -31,7 +32,7 @@ _RANK_TOL = 1e-8
 _NEWTON_MIN_BATCH = 64
 
 
-def project_so3(A, W=None):
+def project_so3(A: ArrayLike, W: ArrayLike | None = None) -> np.ndarray:
     """Closest rotation to ``A`` in the metric ``<X, Y>_W = Tr(X^T Y W)``.
 
     Parameters
@@ -49,18 +50,34 @@ def project_so3(A, W=None):
         over SO(3) (paper Prop. 9.1, corrected: plain ``U V^T`` is a
         reflection when ``det(A W) < 0``).
 
+    Raises
+    ------
+    TypeError
+        ``A`` or ``W`` not numeric.
+    GlinterpError
+        ``A`` not finite or not (..., 3, 3); ``W`` not symmetric positive definite.
+
     Warns
     -----
     ProjectionWarning
         Once per call when some ``A W`` is rank-deficient so that the closest
         rotation is not unique; a valid rotation is returned all the same.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp import project_so3
+    >>> project_so3(np.diag([2.0, 3.0, 4.0])).tolist()
+    [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    >>> bool(np.allclose(project_so3(np.diag([3.0, 2.0, -1.0])), np.eye(3)))  # U V^T would reflect
+    True
     """
     A = as_float_array(A, "A", (3, 3))
     W = as_metric(W)
     return _project_so3(A, W)
 
 
-def project_se3(A, W=None):
+def project_se3(A: ArrayLike, W: ArrayLike | None = None) -> np.ndarray:
     """Closest rigid transform: rotation block projected, translation kept.
 
     Parameters
@@ -74,6 +91,21 @@ def project_se3(A, W=None):
     -------
     ndarray, shape (..., 4, 4)
         ``[[project_so3(A[:3, :3], W), A[:3, 3]], [0, 0, 0, 1]]`` (paper 9.2).
+
+    Raises
+    ------
+    TypeError
+        ``A`` or ``W`` not numeric.
+    GlinterpError
+        ``A`` not finite or of another shape; a bad ``W``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp import project_se3
+    >>> A = np.eye(4); A[0, 0] = 1.5; A[:3, 3] = [1.0, 2.0, 3.0]
+    >>> project_se3(A)[0].tolist()
+    [1.0, 0.0, 0.0, 1.0]
     """
     A = as_float_array(A, "A")
     if A.ndim < 2 or A.shape[-2:] not in ((4, 4), (3, 4)):
@@ -96,30 +128,10 @@ def _project_so3(A, W):
     if len(flat) < _NEWTON_MIN_BATCH:
         return _svd_rotations(flat).reshape(M.shape)
     R = np.empty_like(flat)
-    rejected = _newton_rotations(flat, R)
+    rejected = newton_rotations(flat, R)
     if rejected.size:
         R[rejected] = _svd_rotations(flat[rejected])
     return R.reshape(M.shape)
-
-
-def _newton_rotations(M, out):
-    """Rotation factors of ``M`` (n, 3, 3) into ``out`` by Newton, chunk by chunk.
-
-    Returns the indices the iteration did not accept (``out`` is garbage there).
-    """
-    n = len(M)
-    buffer, work = scratch(15)
-    rejected = []
-    for start in range(0, n, CHUNK):
-        stop = min(start + CHUNK, n)
-        m = stop - start
-        Em = buffer[:, :m].reshape(5, 3, m)
-        Em[:3] = M[start:stop].transpose(1, 2, 0)
-        ok, scale = rotation_factor_soa(Em, work[..., :m])
-        np.multiply(Em[:3].transpose(2, 0, 1), scale, out=out[start:stop])
-        if not ok.all():
-            rejected.append(start + np.flatnonzero(~ok))
-    return np.concatenate(rejected) if rejected else np.empty(0, dtype=np.intp)
 
 
 def _svd_rotations(M):

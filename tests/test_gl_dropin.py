@@ -198,15 +198,15 @@ def test_inputdata_forwards_time_and_projection():
 
 @pytest.mark.parametrize("name, args, signature", [
     ("IglTranslated", (1, 2), r"IglTranslated\(x, y, z\) takes 3 numbers, got 2"),
-    ("IglTranslated", (1, 2, "3"), r"IglTranslated\(x, y, z\): z must be a number"),
+    ("IglTranslated", (1, 2, "3"), r"IglTranslated\(x, y, z\): z must be a real number"),
     ("IglRotated", (1, 2, 3), r"IglRotated\(angle, x, y, z\) takes 4 numbers, got 3"),
-    ("IglRotated", (None, 0, 0, 1), r"IglRotated\(angle, x, y, z\): angle must be a number"),
+    ("IglRotated", (None, 0, 0, 1), r"IglRotated\(angle, x, y, z\): angle must be a real number"),
     ("IgluLookAt", (1, 2), r"IgluLookAt takes 9 numbers \(eyeX, eyeY, eyeZ, centerX"),
-    ("IgluLookAt", ("0.5",), r"IgluLookAt\(t\): t must be a number"),
-    ("IgluLookAt", (1, 2, 3, 4, 5, 6, 7, 8, [9]), r"IgluLookAt\(eyeX, .* upZ\): upZ must be a number"),
-    ("IglMultInterpolated", ("x",), r"IglMultInterpolated\(t\): t must be a number"),
-    ("IglMultInterpolated", (True,), r"IglMultInterpolated\(t\): t must be a number"),
-    ("column_major", (None,), r"column_major\(t\): t must be a number"),
+    ("IgluLookAt", ("0.5",), r"IgluLookAt\(t\): t must be a real number"),
+    ("IgluLookAt", (1, 2, 3, 4, 5, 6, 7, 8, [9]), r"IgluLookAt\(eyeX, .* upZ\): upZ must be a real number"),
+    ("IglMultInterpolated", ("x",), r"IglMultInterpolated\(t\): t must be a real number"),
+    ("IglMultInterpolated", (True,), r"IglMultInterpolated\(t\): t must be a real number"),
+    ("column_major", (None,), r"column_major\(t\): t must be a real number"),
     ("ILoadIdentity", (1,), r"ILoadIdentity\(\) takes 0 positional arguments"),
 ])
 def test_wrong_calls_raise_type_error_naming_the_signature(name, args, signature):
@@ -235,7 +235,7 @@ def test_bad_values_raise_glinterp_error_and_change_nothing(name, args, message)
 
 def test_apply_must_be_a_bool_or_none():
     key_two_poses()
-    with pytest.raises(glinterp.GlinterpError, match="apply must be True, False or None"):
+    with pytest.raises(TypeError, match="apply must be True, False or None"):
         ggl.IglMultInterpolated(0.5, apply="yes")
 
 

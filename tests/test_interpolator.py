@@ -123,7 +123,7 @@ class TestCopiesAndCaching:
         other = interp.copy(method="geodesic")
         assert other.method == "geodesic" and interp.method == "natural"
         np.testing.assert_array_equal(other.keys, interp.keys)
-        with pytest.raises(GlinterpError, match=r"copy\(\) got unknown setting\(s\) \['colour'\]"):
+        with pytest.raises(TypeError, match=r"copy\(\) got unknown setting\(s\) \['colour'\]"):
             interp.copy(colour="red")
 
 
@@ -145,7 +145,7 @@ class TestKeyTimes:
         interp.IPushMatrix(time=1.0)
         with pytest.raises(GlinterpError, match="time must be strictly increasing: key 1 has time 1.0"):
             interp.IPushMatrix(time=1.0)
-        with pytest.raises(GlinterpError, match="time must be strictly increasing"):
+        with pytest.raises(GlinterpError, match="times must be strictly increasing"):
             Interpolator(keys=random_rigid(RNG, 3), times=[0, 2, 1])
 
     def test_mixed(self):
@@ -190,27 +190,28 @@ class TestBadInput:
     @pytest.mark.parametrize("call, match", [
         (lambda i: i.IglTranslated(1, 2), r"IglTranslated\(x, y, z\) takes 3 numbers, got 2"),
         (lambda i: i.IglRotated(1, 2, 3), r"IglRotated\(angle, x, y, z\) takes 4 numbers, got 3"),
-        (lambda i: i.IglTranslated(1, "2", 3), r"IglTranslated\(x, y, z\): y must be a number, got str"),
-        (lambda i: i.IglRotated(True, 1, 0, 0), "angle must be a number, got bool"),
+        (lambda i: i.IglTranslated(1, "2", 3), r"IglTranslated\(x, y, z\): y must be a real number, got str"),
+        (lambda i: i.IglRotated(True, 1, 0, 0), "angle must be a real number, got bool"),
         (lambda i: i.IgluLookAt(1, 2), "IgluLookAt takes 9 numbers .* or 1 .* got 2"),
-        (lambda i: i.IgluLookAt("t"), r"IgluLookAt\(t\): t must be a number"),
+        (lambda i: i.IgluLookAt("t"), r"IgluLookAt\(t\): t must be a real number"),
     ])
     def test_wrong_calls_are_type_errors_naming_the_signature(self, call, match):
         with pytest.raises(TypeError, match=match):
             call(Interpolator())
 
-    @pytest.mark.parametrize("M, match", [
-        (np.eye(3), r"M must be a 4x4 matrix, got shape \(3, 3\)"),
-        (np.diag([2.0, 2, 2, 1]), r"not a rigid transform: max \|R\^T R - I\| = 3"),
-        (np.diag([1.0, 1, -1, 1]), "determinant -1 .* it must be \\+1"),
-        (np.diag([0.0, 1, 1, 1]), "determinant 0"),
-        (np.vstack([np.eye(4)[:3], [0, 0, 1, 1]]), r"bottom row \[0, 0, 0, 1\], got \[0.0, 0.0, 1.0, 1.0\]"),
-        (np.full((4, 4), np.nan), "M must be finite"),
-        ("abc", "M must be numeric"),
+    @pytest.mark.parametrize("M, error, match", [
+        (np.eye(3), GlinterpError, r"M must be a 4x4 matrix, got shape \(3, 3\)"),
+        (np.diag([2.0, 2, 2, 1]), GlinterpError, r"not a rigid transform: max \|R\^T R - I\| = 3"),
+        (np.diag([1.0, 1, -1, 1]), GlinterpError, "determinant -1 .* it must be \\+1"),
+        (np.diag([0.0, 1, 1, 1]), GlinterpError, "determinant 0"),
+        (np.vstack([np.eye(4)[:3], [0, 0, 1, 1]]), GlinterpError,
+         r"bottom row \[0, 0, 0, 1\], got \[0.0, 0.0, 1.0, 1.0\]"),
+        (np.full((4, 4), np.nan), GlinterpError, "M must be finite"),
+        ("abc", TypeError, "M must hold real numbers"),       # wrong type: TypeError
     ])
-    def test_inputdata_rejects(self, M, match):
+    def test_inputdata_rejects(self, M, error, match):
         interp = Interpolator()
-        with pytest.raises(GlinterpError, match=match):
+        with pytest.raises(error, match=match):
             interp.inputdata(M)
         assert len(interp) == 0
 
@@ -242,13 +243,14 @@ class TestBadInput:
         with pytest.raises(GlinterpError, match="needs at least 2 keys.*got 0.*IPushMatrix"):
             Interpolator().sample(5)
 
-    @pytest.mark.parametrize("n, match", [(0, "n must be at least 1, got 0"), (-3, "n must be at least 1"),
-                                          (2.5, "n must be an integer, got float"), (True, "got bool"),
-                                          ("10", "got str")])
-    def test_bad_sample_counts(self, n, match):
-        with pytest.raises(GlinterpError, match=match):
+    @pytest.mark.parametrize("n, error, match", [
+        (0, GlinterpError, "n must be at least 1, got 0"), (-3, GlinterpError, "n must be at least 1"),
+        (2.5, TypeError, "n must be an integer, got float"), (True, TypeError, "got bool"),
+        ("10", TypeError, "got str")])
+    def test_bad_sample_counts(self, n, error, match):
+        with pytest.raises(error, match=match):
             keyed().sample(n)
-        with pytest.raises(GlinterpError, match=match):
+        with pytest.raises(error, match=match):
             keyed().getGLInterpolation(n)
 
     def test_numpy_integer_counts_work(self):
@@ -269,10 +271,20 @@ class TestBadInput:
         (dict(W=-np.eye(3)), "W must be positive definite"),
         (dict(W=[[1, 2, 0], [0, 1, 0], [0, 0, 1]]), "W must be symmetric"),
         (dict(tension=np.nan), "tension must be finite"),
-        (dict(interpolate_inverse="yes"), "interpolate_inverse must be True or False"),
     ])
     def test_bad_settings(self, settings, match):
         with pytest.raises(GlinterpError, match=match):
+            Interpolator(**settings)
+
+    @pytest.mark.parametrize("settings, match", [
+        (dict(interpolate_inverse="yes"), "interpolate_inverse must be True or False"),
+        (dict(interpolate_inverse=1), "interpolate_inverse must be True or False, got int 1"),
+        (dict(tension="x"), "tension must be a real number, got str"),
+        (dict(method=5), "method must be a string"),
+        (dict(W="abc"), "W must hold real numbers"),
+    ])
+    def test_settings_of_the_wrong_type_are_type_errors(self, settings, match):
+        with pytest.raises(TypeError, match=match):
             Interpolator(**settings)
 
     def test_errors_are_value_errors(self):

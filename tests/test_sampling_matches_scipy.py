@@ -12,9 +12,11 @@ from scipy.spatial.transform import Rotation, Slerp
 
 import glinterp
 from _reference import entries, from_entries, random_spd, svd_project_se3
-from glinterp.curves import BezierCurve, CardinalCurve, GeodesicCurve, NaturalCurve, _FastPoses
+from glinterp.geodesic import GeodesicCurve
+from glinterp.sampling import PoseWriter
+from glinterp.splines import BezierCurve, CardinalCurve, NaturalCurve
 
-CHUNK = _FastPoses.CHUNK
+CHUNK = PoseWriter.CHUNK
 
 
 def smooth_keys(count, seed, step=0.6):
@@ -67,7 +69,7 @@ def test_natural_fast_path_matches_scipy_cubic_spline(count, n, order):
     curve, spline, times = natural_pair(count, seed=count)
     W = random_spd(np.random.default_rng(2), condition=5.0)
     t = t_values(times, n, order)
-    np.testing.assert_allclose(write(curve.projected_poses(W), t), reference_poses(spline, t, W),
+    np.testing.assert_allclose(write(curve.pose_writer(W), t), reference_poses(spline, t, W),
                                atol=1e-11, rtol=0)
 
 
@@ -81,7 +83,7 @@ def test_cardinal_fast_path_matches_scipy_hermite_spline():
     hermite = CubicHermiteSpline(times[1:-1], values[1:-1], slopes)
     t = np.linspace(times[1], times[-2], 2 * CHUNK + 3)
     W = np.diag([1.0, 2.0, 0.5])
-    np.testing.assert_allclose(write(curve.projected_poses(W), t), reference_poses(hermite, t, W),
+    np.testing.assert_allclose(write(curve.pose_writer(W), t), reference_poses(hermite, t, W),
                                atol=1e-11, rtol=0)
 
 
@@ -94,7 +96,7 @@ def test_bezier_matches_scipy_bpoly(count):
     t = np.linspace(2.0, 5.0, 3001)
     scale = np.abs(values).max()
     np.testing.assert_allclose(curve(t), bpoly(t), atol=1e-12 * scale, rtol=0)
-    np.testing.assert_allclose(write(curve.projected_poses(np.eye(3)), t),
+    np.testing.assert_allclose(write(curve.pose_writer(np.eye(3)), t),
                                reference_poses(bpoly, t, np.eye(3)), atol=1e-11 * scale, rtol=0)
 
 
@@ -114,7 +116,7 @@ def test_geodesic_matches_scipy_slerp_and_linear_translation():
 
 def test_layouts_gl_inverse_and_float32():
     curve, spline, times = natural_pair(6, seed=7)
-    fast = curve.projected_poses(np.eye(3))
+    fast = curve.pose_writer(np.eye(3))
     t = t_values(times, CHUNK + 5, "sorted")
     ref = reference_poses(spline, t, np.eye(3))
     ref_inverse = np.linalg.inv(ref)
@@ -134,7 +136,7 @@ def test_rejected_samples_fall_back_to_the_svd_and_warn():
     keys[1, :2, :2] = [[-1, 0], [0, -1]]
     keys[1, :3, 3] = [1.0, 2.0, 3.0]
     times = np.array([0.0, 1.0])
-    fast = NaturalCurve(times, entries(keys)).projected_poses(np.eye(3))
+    fast = NaturalCurve(times, entries(keys)).pose_writer(np.eye(3))
     t = np.linspace(0, 1, 2 * CHUNK + 1)         # includes t = 0.5 exactly
     with pytest.warns(glinterp.ProjectionWarning):
         got = write(fast, t)

@@ -1,0 +1,341 @@
+"""Fast chunked evaluation of SE(3) curves into a caller's array.
+
+Every curve of the library is, per segment, a fixed matrix times a small basis
+vector of ``t`` (:mod:`glinterp.piecewise`). A chunk of samples is evaluated
+as one BLAS product per segment, written as structure of arrays (one row per
+matrix entry) into the buffer of the Newton polar iteration
+(:mod:`glinterp._polar`), projected there in place, and the poses are written
+into the caller's output in the requested layout (4x4 math convention or
+OpenGL column-major, float64 or float32, optionally inverted).
+
+This module is the only one that knows the kernel's padded buffer layout. A
+curve only fills the :data:`ROWS` evaluated rows, in this order: rows 0..2
+the translation, rows 3..11 the rotation block, row-major (for an ambient
+curve: the 3x3 block times the metric ``W``, see :func:`ambient_rows`).
+Behind them, rows 12..17 are the periodic padding of the Newton kernel.
+
+The same chunk driver projects plain batches of matrices for
+:func:`glinterp.project_so3` (:func:`newton_rotations`): one Newton driver,
+one set of acceptance rules, and the SVD for every matrix it hands back.
+"""
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ._polar import CHUNK, rotation_factor_soa, scratch
+from . import lie
+
+__all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows", "newton_rotations"]
+
+#: Rows a curve evaluates per sample: translation (0..2), rotation row-major (3..11).
+ROWS = 12
+_TRANSLATION = 0
+_ROTATION = 3
+# The kernel's buffer: the rotation rows plus 6 rows of periodic padding.
+_BUFFER_ROWS = ROWS + 6
+
+
+class SE3Curve:
+    """Base of curves on SE(3) that write their samples into a caller's buffer.
+
+    A subclass defines ``domain`` and ``write(t, out, *, gl=False,
+    inverse=False, zeroed=False)``; calling the curve allocates the buffer.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.geodesic import GeodesicCurve
+    >>> curve = GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4)] * 2))
+    >>> curve(np.array([0.5])).shape
+    (1, 4, 4)
+    """
+
+    domain: tuple[float, float]
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        """Poses at ``t`` (...), shape (..., 4, 4): ``write`` into a new array.
+
+        Parameters
+        ----------
+        t : ndarray
+            Curve parameters, any shape, inside ``domain`` (not checked here).
+
+        Returns
+        -------
+        ndarray, shape t.shape + (4, 4)
+
+        Raises
+        ------
+        NotImplementedError
+            If the subclass does not define ``write``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from glinterp.geodesic import GeodesicCurve
+        >>> GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4)] * 2))(0.5)[3].tolist()
+        [0.0, 0.0, 0.0, 1.0]
+        """
+        t = np.asarray(t, dtype=np.float64)
+        out = np.empty(t.shape + (4, 4))
+        self.write(t.reshape(-1), out.reshape(-1, 4, 4))
+        return out
+
+    def write(self, t, out, *, gl=False, inverse=False, zeroed=False):  # pragma: no cover
+        """Write the poses at ``t`` into ``out`` (see :meth:`PoseWriter.write`).
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+        out : ndarray, shape (n, 4, 4) or (n, 16)
+        gl, inverse, zeroed : bool
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        NotImplementedError
+            Always, in the base class.
+
+        Examples
+        --------
+        >>> SE3Curve().write(None, None)
+        Traceback (most recent call last):
+        ...
+        NotImplementedError: SE3Curve subclasses define write()
+        """
+        raise NotImplementedError("SE3Curve subclasses define write()")
+
+
+def ambient_rows(entries: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Ambient 3x4 entries (..., 12) -> the evaluated rows (..., 12) to project under ``W``.
+
+    Parameters
+    ----------
+    entries : ndarray, shape (..., 12)
+        The 3x4 upper block of ambient matrices, row-major.
+    W : ndarray, shape (3, 3)
+        The projection metric.
+
+    Returns
+    -------
+    ndarray, shape (..., 12)
+        Translation, then the rotation block times ``W`` (row-major). Every
+        ambient curve is linear in its key values, so the curve of ``A_k W``
+        is the curve of ``A_k`` times ``W``, and the projection of ``A`` under
+        ``W`` is the rotation factor of ``A W``.
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not match (numpy's error; internal use).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ambient_rows(np.arange(12.0), np.eye(3)).tolist()[:4]
+    [3.0, 7.0, 11.0, 0.0]
+    """
+    blocks = entries.reshape(entries.shape[:-1] + (3, 4))
+    rotation = (blocks[..., :3] @ W).reshape(entries.shape[:-1] + (9,))
+    return np.concatenate([blocks[..., 3], rotation], axis=-1)
+
+
+def _chunks(n, fill, emit, project):
+    """The one chunk driver: ``fill(start, stop, V)`` writes the evaluated rows
+    of samples ``start:stop`` into ``V`` (ROWS, m); with ``project`` the
+    rotation rows are replaced by their rotation factor times ``scale``;
+    ``emit(start, stop, V, scale)`` consumes the chunk. Returns the sample
+    indices the Newton iteration did not accept (their rows are garbage)."""
+    V, work = scratch(_BUFFER_ROWS)
+    rejected = []
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
+        m = stop - start
+        Vm = V[:, :m]
+        fill(start, stop, Vm[:ROWS])
+        scale = 1.0
+        if project:
+            ok, scale = rotation_factor_soa(Vm[_ROTATION:].reshape(5, 3, m), work[..., :m])
+            if not ok.all():
+                rejected.append(start + np.flatnonzero(~ok))
+        emit(start, stop, Vm, scale)
+    return np.concatenate(rejected) if rejected else np.empty(0, dtype=np.intp)
+
+
+def newton_rotations(M: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Rotation factors of ``M`` (n, 3, 3) into ``out`` by the Newton polar iteration.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, 3, 3), float64
+        Finite matrices.
+    out : ndarray, shape (n, 3, 3), float64
+        Receives the orthogonal polar factors.
+
+    Returns
+    -------
+    ndarray of intp
+        The indices the iteration did not accept (``det <= 0``, ill
+        conditioned, extreme scale, not converged): ``out`` is garbage
+        there and the caller computes them by the SVD.
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not match (numpy's error; internal use).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> out = np.empty((2, 3, 3))
+    >>> newton_rotations(np.stack([2 * np.eye(3), -np.eye(3)]), out).tolist()
+    [1]
+    >>> bool(np.allclose(out[0], np.eye(3)))
+    True
+    """
+    def fill(start, stop, V):
+        V[_ROTATION:].reshape(3, 3, stop - start)[...] = M[start:stop].transpose(1, 2, 0)
+
+    def emit(start, stop, V, scale):
+        rotation = V[_ROTATION:ROWS].reshape(3, 3, stop - start)
+        np.multiply(rotation.transpose(2, 0, 1), scale, out=out[start:stop])
+
+    return _chunks(len(M), fill, emit, project=True)
+
+
+class PoseWriter:
+    """Chunked SE(3) samples written straight into an output array.
+
+    Parameters
+    ----------
+    rows_into : callable
+        ``rows_into(t, V)`` fills ``V`` (:data:`ROWS`, m) for parameters ``t``
+        (m,): translation rows, then rotation rows (see the module notes).
+    exact : callable or None
+        ``exact(t)`` -> (m, 4, 4), the reference evaluation and SVD
+        projection, for the samples the Newton iteration does not accept.
+        None: the rows are already a rigid transform (no projection).
+
+    Notes
+    -----
+    The last step, structure of arrays (one row per entry) to the caller's
+    row-per-pose layout, is a transposition: each of the 16 output columns is
+    written from its source row in one strided ufunc call (the Newton scale
+    multiplied in on the way, float32 cast on the way), ~1 ns per entry, the
+    cost of numpy's transposed copy without its intermediate. (A BLAS product
+    with a 0/1 placement matrix is exact too but slower on one core.)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> def rows(t, V):                    # the identity rotation, translation (t, 0, 0)
+    ...     V[:] = 0.0
+    ...     V[0] = t
+    ...     V[[3, 7, 11]] = 1.0
+    >>> out = np.empty((2, 4, 4))
+    >>> PoseWriter(rows, None).write(np.array([0.0, 2.0]), out)
+    >>> out[1, :3, 3].tolist()
+    [2.0, 0.0, 0.0]
+    """
+
+    #: Samples per chunk, as the Newton kernel's scratch.
+    CHUNK = CHUNK
+
+    def __init__(self, rows_into: Callable[[np.ndarray, np.ndarray], None],
+                 exact: Callable[[np.ndarray], np.ndarray] | None):
+        self._rows_into = rows_into
+        self._exact = exact
+
+    def write(self, t: np.ndarray, out: np.ndarray, *, gl: bool = False, inverse: bool = False,
+              zeroed: bool = False) -> None:
+        """Write the poses at ``t`` into ``out``.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,), float64
+        out : ndarray, shape (n, 4, 4) or (n, 16), C-contiguous, float dtype
+            Math convention when ``gl`` is False; OpenGL column-major rows
+            (``M.T.ravel()``) when True. Float32 is rounded once, from the
+            float64 result.
+        gl : bool
+        inverse : bool
+            Write ``[[R^T, -R^T p], [0, 1]]`` instead of ``[[R, p], [0, 1]]``.
+        zeroed : bool
+            ``out`` is known to hold zeros (``np.zeros``, whose pages the OS
+            zeroes anyway on first touch): skip writing the three zero
+            entries, 3 of the 16 strided column writes.
+
+        Returns
+        -------
+        None
+
+        Raises
+        ------
+        ValueError
+            If ``out`` cannot hold ``t.size`` poses (numpy's error).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from glinterp.geodesic import GeodesicCurve
+        >>> keys = np.stack([np.eye(4)] * 2); keys[1, 0, 3] = 2.0
+        >>> out = np.zeros((1, 16), dtype=np.float32)
+        >>> GeodesicCurve(np.array([0.0, 1.0]), keys).write(np.array([0.5]), out, gl=True)
+        >>> out[0, 12:].tolist()
+        [1.0, 0.0, 0.0, 1.0]
+        """
+        n = t.size
+        flat = out.reshape(n, 16)
+        rotation_columns, translation_columns, constant_columns = _placement(gl, inverse)
+
+        def fill(start, stop, V):
+            self._rows_into(t[start:stop], V)
+
+        def emit(start, stop, V, scale):
+            if inverse:
+                _invert_translation(V, scale)
+            chunk_out = flat[start:stop]
+            for row, column in rotation_columns:
+                np.multiply(V[row], scale, out=chunk_out[:, column])
+            for row, column in translation_columns:
+                chunk_out[:, column] = V[row]
+            for column, value in constant_columns:
+                if value or not zeroed:
+                    chunk_out[:, column] = value
+
+        bad = _chunks(n, fill, emit, project=self._exact is not None)
+        if bad.size:
+            poses = self._exact(t[bad])
+            if inverse:
+                poses = lie.inverse(poses, check=False)
+            flat[bad] = (np.swapaxes(poses, -1, -2) if gl else poses).reshape(-1, 16)
+
+
+
+def _invert_translation(V, scale):
+    """Replace the translation rows by ``-R^T p`` (``R = scale *`` the rotation rows)."""
+    m = V.shape[1]
+    R = V[_ROTATION:ROWS].reshape(3, 3, m)
+    p = V[_TRANSLATION:_TRANSLATION + 3]
+    q = np.einsum("ijm,im->jm", R, p)
+    np.multiply(q, -scale, out=p)
+
+
+def _placement(gl, inverse):
+    """Where each entry of the pose goes in an output row of 16.
+
+    Returns (source row, output column) pairs for the rotation (to be
+    multiplied by the Newton scale) and the translation, and (output column,
+    value) pairs for the constant entries.
+    """
+    def column(a, b):          # where entry (a, b) of the pose goes
+        return 4 * b + a if gl else 4 * a + b
+    rotation = [(_ROTATION + (3 * j + i if inverse else 3 * i + j), column(i, j))
+                for i in range(3) for j in range(3)]
+    translation = [(_TRANSLATION + i, column(i, 3)) for i in range(3)]
+    constants = [(column(3, j), 0.0) for j in range(3)] + [(column(3, 3), 1.0)]
+    return rotation, translation, constants
