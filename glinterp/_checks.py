@@ -37,19 +37,26 @@ def as_float_array(value, name, tail=None):
     None, complex numbers, bools), GlinterpError for a ragged nesting, a wrong
     trailing shape, or a NaN or infinity.
     """
+    array = as_real_array(value, name, tail)
+    check_finite(array, name)
+    return array
+
+
+def as_real_array(value, name, tail=None):
+    """:func:`as_float_array` without the finiteness check: for the ``check=False``
+    hot paths, which still need a float64 array of the right trailing shape."""
     array = _real_array(value, name)
     if tail is not None:
         ndim = len(tail)
         if array.ndim < ndim or array.shape[array.ndim - ndim:] != tuple(tail):
             want = "(..., " + ", ".join(map(str, tail)) + ")"
             raise GlinterpError(f"{name} must have shape {want}, got shape {array.shape}")
-    check_finite(array, name)
     return array
 
 
 def _real_array(value, name):
     """``value`` as a float64 array, with a TypeError for non-real entries."""
-    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+    if type(value) is np.ndarray and value.dtype == np.float64:
         return value
     try:
         raw = np.asarray(value)

@@ -9,20 +9,43 @@ Lie theory for state estimation in robotics" (2018):
 * ``between(a, b) = a^{-1} b``.
 
 Every function is vectorized over leading axes. The closed forms are Rodrigues'
-(corrected as in ERRATA.md: the paper's section 6.2 formula is wrong), with Taylor
-series below ``_SMALL`` radians and a separate branch near pi for the logs, so
-they stay accurate to ~1e-12 at tiny angles and at pi.
+(corrected as in ``docs/errata.md``: the paper's section 6.2 formula is wrong),
+with Taylor series below ``_SMALL`` radians and a separate branch near pi for the
+logs, so they stay accurate to ~1e-12 at tiny angles and at pi.
+
+Input checks. Every function takes a keyword-only ``check`` (default True):
+
+* always: a value that is not an array of real numbers is a TypeError, a wrong
+  shape a :class:`~glinterp.errors.GlinterpError`;
+* with ``check=True``: every entry must be finite, and the group's membership is
+  tested within :data:`RIGID_TOL` (rotations: ``max |R^T R - I| <= RIGID_TOL``
+  and ``det R > 0``; rigid transforms: that, and a bottom row
+  ``[0, 0, 0, 1]`` within ``RIGID_TOL``), skew-symmetry within :data:`SKEW_TOL`
+  for :func:`vee`, and a result that overflows float64 is an error;
+* ``check=False`` skips those value checks, for hot paths whose input is known
+  to be valid (the library's own curves call ``inverse(T, check=False)`` and
+  ``so3_log(R, check=False)``); garbage in is then garbage out.
 """
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-from ._checks import as_float_array
+from ._checks import as_flag, as_float_array, as_real_array
 from .errors import GlinterpError
 
 __all__ = [
     "hat", "vee", "so3_exp", "so3_log", "se3_exp", "se3_log",
-    "compose", "inverse", "between",
+    "compose", "inverse", "between", "RIGID_TOL", "SKEW_TOL",
 ]
+
+#: A rotation block ``R`` counts as a rotation when ``max |R^T R - I|`` is at most
+#: this (and ``det R > 0``); a 4x4 rigid transform also needs its bottom row within
+#: this of ``[0, 0, 0, 1]``. Float32 round trips (errors ~1e-7) pass.
+RIGID_TOL = 1e-6
+
+#: :func:`vee` accepts ``Omega`` when ``max |A + A^T|`` (A its 3x3 block; and, for a
+#: twist matrix, its bottom row) is at most this times its largest entry.
+SKEW_TOL = 1e-6
 
 # Below this angle the closed-form coefficients lose digits to cancellation
 # ((theta - sin theta) / theta^3 loses ~log10(1/theta^2) digits); the Taylor
@@ -33,14 +56,23 @@ _SMALL = 1e-2
 # skew part has norm sin(theta) -> 0 and carries no reliable axis near pi.
 _NEAR_PI_COS = -0.5
 
+# Rotation vectors with an entry beyond this use the unit-axis form of the
+# exponential: hat(w)^2 and theta^3 would overflow near 1e103 and |w| near 1e154.
+# Below it the Rodrigues coefficients on hat(w) are exact to rounding.
+_HUGE = 1e50
 
-def hat(w):
+Array = NDArray[np.float64]
+
+
+def hat(w: ArrayLike, *, check: bool = True) -> Array:
     """Skew matrix of a rotation vector, or the 4x4 matrix of a twist.
 
     Parameters
     ----------
     w : array_like, shape (..., 3) or (..., 6)
         A rotation vector ``omega``, or a twist ``[omega, v]``.
+    check : bool, optional
+        Require finite entries (default True).
 
     Returns
     -------
@@ -48,8 +80,24 @@ def hat(w):
         ``hat(omega) = [[0, -w3, w2], [w3, 0, -w1], [-w2, w1, 0]]`` so that
         ``hat(omega) @ x == cross(omega, x)``; for a twist,
         ``[[hat(omega), v], [0, 0]]`` (the paper's section 5.3).
+
+    Raises
+    ------
+    TypeError
+        If ``w`` is not an array of real numbers.
+    GlinterpError
+        If its last axis is not 3 or 6, or (``check``) an entry is not finite.
+
+    Examples
+    --------
+    >>> hat([1.0, 2.0, 3.0])
+    array([[ 0., -3.,  2.],
+           [ 3.,  0., -1.],
+           [-2.,  1.,  0.]])
+    >>> hat([1, 2, 3, 4, 5, 6])[:, 3]
+    array([4., 5., 6., 0.])
     """
-    w = as_float_array(w, "w")
+    w = _array(w, "w", None, check)
     if w.ndim == 0 or w.shape[-1] not in (3, 6):
         raise _shape_error("w", w.shape, "(..., 3) or (..., 6)")
     if w.shape[-1] == 6:
@@ -60,55 +108,105 @@ def hat(w):
     return _hat3(w)
 
 
-def vee(Omega):
+def vee(Omega: ArrayLike, *, check: bool = True) -> Array:
     """Inverse of :func:`hat`.
 
     Parameters
     ----------
     Omega : array_like, shape (..., 3, 3) or (..., 4, 4)
         A skew matrix, or a twist matrix ``[[hat(omega), v], [0, 0]]``.
-        Only the skew part is read (its antisymmetric average), so a slightly
-        non-skew input gives the nearest vector.
+    check : bool, optional
+        Require finite entries and a skew-symmetric matrix within
+        :data:`SKEW_TOL` (``max |A + A^T| <= SKEW_TOL * max |Omega|``, with a
+        zero bottom row for a twist matrix); default True.
 
     Returns
     -------
     ndarray, shape (..., 3) or (..., 6)
+        ``[A21 - A12, A02 - A20, A10 - A01] / 2`` (the vector of the
+        antisymmetric part of the 3x3 block ``A``), then ``v`` for a twist.
+
+    Raises
+    ------
+    TypeError
+        If ``Omega`` is not an array of real numbers.
+    GlinterpError
+        If its shape is neither, or (``check``) it is not finite or not skew.
+
+    Examples
+    --------
+    >>> vee([[0, -3, 2], [3, 0, -1], [-2, 1, 0]])
+    array([1., 2., 3.])
+    >>> vee(np.eye(3))
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: Omega is not skew-symmetric: max |A + A^T| = 2 exceeds 1e-06 times its largest entry 1
     """
-    Omega = as_float_array(Omega, "Omega")
+    Omega = _array(Omega, "Omega", None, check)
     if Omega.ndim < 2 or Omega.shape[-2:] not in ((3, 3), (4, 4)):
         raise _shape_error("Omega", Omega.shape, "(..., 3, 3) or (..., 4, 4)")
+    if check:
+        _check_skew(Omega, "Omega")
     w = _vee3(Omega[..., :3, :3])
     if Omega.shape[-1] == 4:
         return np.concatenate([w, Omega[..., :3, 3]], axis=-1)
     return w
 
 
-def so3_exp(w):
+def so3_exp(w: ArrayLike, *, check: bool = True) -> Array:
     """Rotation matrix of a rotation vector (Rodrigues' formula).
 
     Parameters
     ----------
     w : array_like, shape (..., 3)
-        Rotation vector: axis times angle in radians.
+        Rotation vector: axis times angle in radians. Any finite size: angles
+        such as 1e300 are reduced modulo 2 pi (exactly, by ``sin``/``cos``).
+    check : bool, optional
+        Require finite entries (default True).
 
     Returns
     -------
     ndarray, shape (..., 3, 3)
         ``exp(hat(w)) = I + (sin t / t) W + ((1 - cos t) / t^2) W^2`` with
         ``t = |w|``, ``W = hat(w)`` (paper Prop. 6.1; Murray, Li & Sastry 1994,
-        eq. 2.14).
+        eq. 2.14). For an entry beyond 1e50 the same map is computed as
+        ``I + sin t K + (1 - cos t) K^2`` with ``K = hat(w / t)``, ``t`` from the
+        scaled vector, so nothing overflows.
+
+    Raises
+    ------
+    TypeError
+        If ``w`` is not an array of real numbers.
+    GlinterpError
+        If its last axis is not 3, or (``check``) an entry is not finite.
+
+    Examples
+    --------
+    A quarter turn about z:
+
+    >>> so3_exp([0, 0, np.pi / 2]).round(12)
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    >>> R = so3_exp([0.0, 0.0, 1e300])
+    >>> bool(np.isfinite(R).all()), bool(np.allclose(R.T @ R, np.eye(3)))
+    (True, True)
     """
-    w = as_float_array(w, "w", (3,))
+    w = _array(w, "w", (3,), check)
     return _so3_exp(w)
 
 
-def so3_log(R):
+def so3_log(R: ArrayLike, *, check: bool = True) -> Array:
     """Rotation vector of a rotation matrix, the inverse of :func:`so3_exp`.
 
     Parameters
     ----------
     R : array_like, shape (..., 3, 3)
         Rotation matrices.
+    check : bool, optional
+        Require finite rotations: ``max |R^T R - I| <= RIGID_TOL`` and
+        ``det R > 0`` (default True). Without the check a matrix that is not a
+        rotation gives a meaningless vector.
 
     Returns
     -------
@@ -118,37 +216,82 @@ def so3_log(R):
         away from pi, ``w = theta / sin(theta) * s``; near pi the axis comes
         from the symmetric part ``(R + R^T) / 2 = cos(theta) I + (1 - cos theta) a a^T``
         and its sign from ``s``. At exactly pi both signs are logs of ``R``.
+
+    Raises
+    ------
+    TypeError
+        If ``R`` is not an array of real numbers.
+    GlinterpError
+        If its shape is not (..., 3, 3), or (``check``) it is not finite or not
+        a rotation (a scaled matrix, a shear, a singular matrix, a reflection).
+
+    Examples
+    --------
+    >>> so3_log(so3_exp([0.1, -0.2, 0.3])).round(12)
+    array([ 0.1, -0.2,  0.3])
+    >>> so3_log(-np.eye(3))
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: R is not a rotation: det R = -1, it must be +1 (a reflection or a singular matrix is no rotation)
     """
-    R = as_float_array(R, "R", (3, 3))
-    return _so3_log(R)
+    return _so3_log(_group_array(R, "R", (3, 3), check))
 
 
-def se3_exp(xi):
+def se3_exp(xi: ArrayLike, *, check: bool = True) -> Array:
     """Rigid transform of a twist ``[omega, v]``.
 
     Parameters
     ----------
     xi : array_like, shape (..., 6)
-        Twist, rotation part first (the paper's basis L1..L6).
+        Twist, rotation part first (the paper's basis L1..L6). Any finite
+        rotation part, as in :func:`so3_exp`.
+    check : bool, optional
+        Require finite entries, and a translation that does not overflow
+        (default True).
 
     Returns
     -------
     ndarray, shape (..., 4, 4)
         ``[[exp(hat(omega)), J(omega) v], [0, 1]]`` with the left Jacobian
-        ``J = I + ((1 - cos t) / t^2) W + ((t - sin t) / t^3) W^2`` (ERRATA.md's
-        correction of the paper's section 6.2; Sola et al. 2018, eq. 174).
+        ``J = I + ((1 - cos t) / t^2) W + ((t - sin t) / t^3) W^2`` (the
+        correction of the paper's section 6.2 in ``docs/errata.md``; Sola et
+        al. 2018, eq. 174). For huge angles, ``J = I + ((1 - cos t) / t) K +
+        (1 - sin t / t) K^2`` with the unit-axis ``K``.
+
+    Raises
+    ------
+    TypeError
+        If ``xi`` is not an array of real numbers.
+    GlinterpError
+        If its last axis is not 6, or (``check``) an entry is not finite or the
+        translation ``J v`` overflows float64.
+
+    Examples
+    --------
+    A screw motion: a half turn about z while moving 2 along it.
+
+    >>> se3_exp([0, 0, np.pi, 0, 0, 2]).round(12)
+    array([[-1., -0.,  0.,  0.],
+           [ 0., -1.,  0.,  0.],
+           [ 0.,  0.,  1.,  2.],
+           [ 0.,  0.,  0.,  1.]])
     """
-    xi = as_float_array(xi, "xi", (6,))
-    return _se3_exp(xi)
+    out = _se3_exp(_array(xi, "xi", (6,), check))
+    return _checked_result(out, check, "xi", "se3_exp(xi): the translation J(omega) v")
 
 
-def se3_log(T):
+def se3_log(T: ArrayLike, *, check: bool = True) -> Array:
     """Twist of a rigid transform, the inverse of :func:`se3_exp`.
 
     Parameters
     ----------
     T : array_like, shape (..., 4, 4)
-        Rigid transforms (the bottom row is not read).
+        Rigid transforms.
+    check : bool, optional
+        Require finite rigid transforms (rotation block as in :func:`so3_log`,
+        bottom row ``[0, 0, 0, 1]``, both within ``RIGID_TOL``) and a twist
+        that does not overflow (default True). Without it the bottom row is
+        not read.
 
     Returns
     -------
@@ -156,44 +299,247 @@ def se3_log(T):
         ``[omega, v]`` with ``omega = so3_log(R)`` and ``v = J(omega)^{-1} t``,
         ``J^{-1} = I - W / 2 + (1 - (t / 2) cot(t / 2)) / t^2 W^2``
         (Sola et al. 2018, eq. 175).
+
+    Raises
+    ------
+    TypeError
+        If ``T`` is not an array of real numbers.
+    GlinterpError
+        If its shape is not (..., 4, 4), or (``check``) it is not finite, not
+        rigid, or its twist overflows float64.
+
+    Examples
+    --------
+    >>> se3_log(se3_exp([0.1, 0.2, 0.3, 1.0, 2.0, 3.0])).round(12)
+    array([0.1, 0.2, 0.3, 1. , 2. , 3. ])
+    >>> se3_log(np.diag([2.0, 2.0, 2.0, 1.0]))
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: T is not a rigid transform: max |R^T R - I| = 3 exceeds 1e-06
     """
-    T = as_float_array(T, "T", (4, 4))
-    return _se3_log(T)
+    out = _se3_log(_group_array(T, "T", (4, 4), check))
+    return _checked_result(out, check, "T", "se3_log(T): the twist")
 
 
-def compose(a, b):
-    """Group product ``a @ b`` of transforms of matching shapes (..., n, n)."""
-    return np.matmul(as_float_array(a, "a"), as_float_array(b, "b"))
+def compose(a: ArrayLike, b: ArrayLike, *, check: bool = True) -> Array:
+    """Group product ``a @ b`` of rotations or of rigid transforms.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., 3, 3) or (..., 4, 4)
+        Both rotations or both rigid transforms; leading axes broadcast.
+    check : bool, optional
+        Require finite group members (as in :func:`so3_log` / :func:`se3_log`)
+        and a product that does not overflow (default True).
+
+    Returns
+    -------
+    ndarray, shape (..., n, n)
+        ``a @ b``: first ``b``, then ``a`` (column vectors).
+
+    Raises
+    ------
+    TypeError
+        If ``a`` or ``b`` is not an array of real numbers.
+    GlinterpError
+        If the shapes do not match or broadcast, or (``check``) either is not
+        finite, not a group member, or the product overflows.
+
+    Examples
+    --------
+    >>> from glinterp import translation, rotation
+    >>> compose(translation(1, 0, 0), rotation(90, 0, 0, 1)).round(12)
+    array([[ 0., -1.,  0.,  1.],
+           [ 1.,  0.,  0.,  0.],
+           [ 0.,  0.,  1.,  0.],
+           [ 0.,  0.,  0.,  1.]])
+    """
+    a, b = _pair(a, b, check)
+    return _checked_result(np.matmul(a, b), check, "a and b", "compose(a, b)")
 
 
-def inverse(T):
-    """Inverse of rigid transforms, ``[[R^T, -R^T t], [0, 1]]``.
+def inverse(T: ArrayLike, *, check: bool = True) -> Array:
+    """Inverse of rotations or rigid transforms, ``[[R^T, -R^T t], [0, 1]]``.
 
     Parameters
     ----------
     T : array_like, shape (..., 4, 4) or (..., 3, 3)
         Rigid transforms or rotations. Uses the group structure, not a general
-        matrix inverse, so it is exact for rigid input.
+        matrix inverse, so it is exact for rigid input, and wrong for anything
+        else: hence the check.
+    check : bool, optional
+        Require finite group members (as in :func:`so3_log` / :func:`se3_log`)
+        and an inverse that does not overflow (default True).
+
+    Returns
+    -------
+    ndarray, same shape as ``T``
+
+    Raises
+    ------
+    TypeError
+        If ``T`` is not an array of real numbers.
+    GlinterpError
+        If its shape is neither, or (``check``) it is not finite, not a group
+        member (``2 R`` is not rigid), or the inverse overflows.
+
+    Examples
+    --------
+    >>> from glinterp import translation
+    >>> inverse(translation(1, 2, 3))[:3, 3]
+    array([-1., -2., -3.])
+    >>> inverse(2 * np.eye(3))
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: T is not a rotation: max |R^T R - I| = 3 exceeds 1e-06
     """
-    T = as_float_array(T, "T")
-    if T.ndim < 2 or T.shape[-2:] not in ((3, 3), (4, 4)):
-        raise _shape_error("T", T.shape, "(..., 3, 3) or (..., 4, 4)")
+    T = _group_array(T, "T", None, check)
     if T.shape[-1] == 3:
         return np.swapaxes(T, -1, -2).copy()
-    return _se3_inverse(T)
+    return _checked_result(_se3_inverse(T), check, "T", "inverse(T): the translation -R^T t")
 
 
-def between(a, b):
-    """Relative transform ``a^{-1} b`` (manif's ``between``): ``a @ between(a, b) == b``."""
-    return np.matmul(inverse(a), as_float_array(b, "b"))
+def between(a: ArrayLike, b: ArrayLike, *, check: bool = True) -> Array:
+    """Relative transform ``a^{-1} b`` (manif's ``between``): ``a @ between(a, b) == b``.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., 3, 3) or (..., 4, 4)
+        Both rotations or both rigid transforms; leading axes broadcast.
+    check : bool, optional
+        As in :func:`compose` (default True).
+
+    Returns
+    -------
+    ndarray, shape (..., n, n)
+        ``inverse(a) @ b``.
+
+    Raises
+    ------
+    TypeError
+        If ``a`` or ``b`` is not an array of real numbers.
+    GlinterpError
+        If the shapes do not match or broadcast, or (``check``) either is not
+        finite, not a group member, or the result overflows.
+
+    Examples
+    --------
+    >>> from glinterp import translation
+    >>> between(translation(1, 0, 0), translation(1, 5, 0))[:3, 3]
+    array([0., 5., 0.])
+    >>> between(np.eye(4), np.eye(3))
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: a and b must both be rotations (..., 3, 3) or both rigid transforms (..., 4, 4), got shapes (4, 4) and (3, 3)
+    """
+    a, b = _pair(a, b, check)
+    return _checked_result(np.matmul(inverse(a, check=False), b), check, "a and b", "between(a, b)")
 
 
 # --------------------------------------------------------------------------
-# Kernels on validated float64 arrays: also used internally on hot paths.
+# Checks.
+
+def _array(value, name, tail, check):
+    """``value`` as float64 with trailing shape ``tail``; finite when ``check``."""
+    if as_flag(check, "check"):
+        return as_float_array(value, name, tail)
+    return as_real_array(value, name, tail)
+
+
+def _group_array(value, name, tail, check):
+    """``value`` as float64 rotations (tail (3, 3)), rigid transforms ((4, 4)),
+    or either (None); finite group members when ``check``."""
+    array = _array(value, name, tail, check)
+    if array.ndim < 2 or array.shape[-2:] not in ((3, 3), (4, 4)):
+        raise _shape_error(name, array.shape, "(..., 3, 3) or (..., 4, 4)")
+    if check:
+        _check_member(array, name)
+    return array
+
 
 def _shape_error(name, shape, want):
     return GlinterpError(f"{name} must have shape {want}, got shape {shape}")
 
+
+def _pair(a, b, check):
+    """``a`` and ``b`` as float64 stacks of the same group, checked when ``check``."""
+    a = _array(a, "a", None, check)
+    b = _array(b, "b", None, check)
+    kinds = {(3, 3), (4, 4)}
+    if a.ndim < 2 or b.ndim < 2 or a.shape[-2:] != b.shape[-2:] or a.shape[-2:] not in kinds:
+        raise GlinterpError("a and b must both be rotations (..., 3, 3) or both rigid transforms "
+                            f"(..., 4, 4), got shapes {a.shape} and {b.shape}")
+    try:
+        np.broadcast_shapes(a.shape[:-2], b.shape[:-2])
+    except ValueError:
+        raise GlinterpError(f"a and b must have leading axes that broadcast, got shapes "
+                            f"{a.shape} and {b.shape}") from None
+    if check:
+        _check_member(a, "a")
+        _check_member(b, "b")
+    return a, b
+
+
+def _where(array, index, tail_ndim):
+    """`` at index (i, j)`` for a stack, nothing for a single matrix."""
+    return f" at index {tuple(int(i) for i in index)}" if array.ndim > tail_ndim else ""
+
+
+def _check_member(M, name):
+    """Raise unless every finite (..., n, n) ``M`` is a rotation (n = 3) or a
+    rigid transform (n = 4) within RIGID_TOL."""
+    R = M[..., :3, :3]
+    with np.errstate(all="ignore"):           # huge entries: the errors become inf, still caught
+        orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-2, -1))
+        det = np.linalg.det(R)
+    bad = ~(orth <= RIGID_TOL) | ~(det > 0)
+    if M.shape[-1] == 4:
+        bottom = np.abs(M[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
+        bad |= ~(bottom <= RIGID_TOL)
+    if not bad.any():
+        return
+    index = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
+    kind = "a rotation" if M.shape[-1] == 3 else "a rigid transform"
+    where = _where(M, index, 2)
+    if M.shape[-1] == 4 and not bottom[index] <= RIGID_TOL:
+        raise GlinterpError(f"{name} is not {kind}{where}: its bottom row must be [0, 0, 0, 1] "
+                            f"(within {RIGID_TOL:g}), got {M[index][3].tolist()}")
+    if not orth[index] <= RIGID_TOL:
+        raise GlinterpError(f"{name} is not {kind}{where}: max |R^T R - I| = {orth[index]:.3g} "
+                            f"exceeds {RIGID_TOL:g}")
+    raise GlinterpError(f"{name} is not {kind}{where}: det R = {det[index]:.6g}, it must be +1 "
+                        "(a reflection or a singular matrix is no rotation)")
+
+
+def _check_skew(Omega, name):
+    A = Omega[..., :3, :3]
+    with np.errstate(all="ignore"):
+        asym = np.abs(0.5 * A + 0.5 * np.swapaxes(A, -1, -2)).max(axis=(-2, -1)) * 2.0
+    scale = np.abs(Omega).max(axis=(-2, -1))
+    bad = ~(asym <= SKEW_TOL * scale)
+    if Omega.shape[-1] == 4:
+        bottom = np.abs(Omega[..., 3, :]).max(axis=-1)
+        bad |= ~(bottom <= SKEW_TOL * scale)
+    if not bad.any():
+        return
+    index = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
+    where = _where(Omega, index, 2)
+    if Omega.shape[-1] == 4 and not bottom[index] <= SKEW_TOL * scale[index]:
+        raise GlinterpError(f"{name} is not a twist matrix{where}: its bottom row must be zero, "
+                            f"got {Omega[index][3].tolist()}")
+    raise GlinterpError(f"{name} is not skew-symmetric{where}: max |A + A^T| = {asym[index]:.3g} "
+                        f"exceeds {SKEW_TOL:g} times its largest entry {scale[index]:.3g}")
+
+
+def _checked_result(out, check, names, what):
+    """``out``, after raising (when ``check``) if it overflowed float64."""
+    if check and not np.isfinite(out).all():
+        raise GlinterpError(f"{what} overflows float64: {names} too large")
+    return out
+
+
+# --------------------------------------------------------------------------
+# Kernels on float64 arrays.
 
 def _hat3(w):
     out = np.zeros(w.shape[:-1] + (3, 3))
@@ -207,9 +553,12 @@ def _hat3(w):
 
 
 def _vee3(M):
-    return 0.5 * np.stack([M[..., 2, 1] - M[..., 1, 2],
-                           M[..., 0, 2] - M[..., 2, 0],
-                           M[..., 1, 0] - M[..., 0, 1]], axis=-1)
+    # Halve before subtracting: (a - b) / 2 overflows for entries near 1e308,
+    # a / 2 - b / 2 does not, and is the same float otherwise (halving is exact).
+    h = 0.5 * M
+    return np.stack([h[..., 2, 1] - h[..., 1, 2],
+                     h[..., 0, 2] - h[..., 2, 0],
+                     h[..., 1, 0] - h[..., 0, 1]], axis=-1)
 
 
 def _series(theta, closed_form, taylor):
@@ -249,13 +598,45 @@ def _jinv_coefficient(theta):
                    lambda t2: 1 / 12 + t2 / 720 + t2 * t2 / 30240 + t2 ** 3 / 1209600)
 
 
+def _huge_rows(w):
+    """Mask of the rotation vectors with an entry beyond _HUGE, and ``w`` with
+    those rows zeroed (so the closed forms never see them)."""
+    huge = np.abs(w).max(axis=-1) > _HUGE
+    if huge.any():
+        return huge, np.where(huge[..., None], 0.0, w)
+    return None, w
+
+
+def _huge_axis_form(w):
+    """For huge rotation vectors (m, 3): the unit-axis ``K = hat(a)``, ``K^2``, and
+    ``sin t``, ``1 - cos t``, ``(1 - cos t) / t``, ``1 - sin t / t`` without
+    forming t^2 or t (t itself may exceed the float range: |(1e308, 1e308, 0)|).
+
+    With ``h = t / 2`` (computed from the scaled vector, always finite):
+    sin t = 2 sin h cos h, 1 - cos t = 2 sin^2 h, (1 - cos t) / t = sin^2 h / h,
+    sin t / t = sin h cos h / h. ``np.sin`` reduces any finite argument exactly.
+    """
+    scale = np.abs(w).max(axis=-1, keepdims=True)
+    unit = w / scale
+    length = np.linalg.norm(unit, axis=-1, keepdims=True)      # in [1, sqrt(3)]
+    K = _hat3(unit / length)
+    half = (0.5 * scale[:, 0]) * length[:, 0]
+    sh, ch = np.sin(half), np.cos(half)
+    return K, K @ K, 2 * sh * ch, 2 * sh * sh, sh * sh / half, 1 - sh * ch / half
+
+
 def _so3_exp(w):
-    theta = np.linalg.norm(w, axis=-1)
-    W = _hat3(w)
+    huge, w_safe = _huge_rows(w)
+    theta = np.linalg.norm(w_safe, axis=-1)
+    W = _hat3(w_safe)
     W2 = W @ W
     a = _sinc(theta)[..., None, None]
     b = _one_minus_cos_over_t2(theta)[..., None, None]
-    return np.eye(3) + a * W + b * W2
+    out = np.eye(3) + a * W + b * W2
+    if huge is not None:
+        K, K2, sin_t, one_minus_cos, _, _ = _huge_axis_form(w[huge])
+        out[huge] = np.eye(3) + sin_t[:, None, None] * K + one_minus_cos[:, None, None] * K2
+    return out
 
 
 def _so3_log(R):
@@ -285,8 +666,9 @@ def _so3_log_near_pi(R, s, theta, cos_theta):
 
 def _se3_exp(xi):
     w, v = xi[..., :3], xi[..., 3:]
-    theta = np.linalg.norm(w, axis=-1)
-    W = _hat3(w)
+    huge, w_safe = _huge_rows(w)
+    theta = np.linalg.norm(w_safe, axis=-1)
+    W = _hat3(w_safe)
     W2 = W @ W
     a = _sinc(theta)[..., None, None]
     b = _one_minus_cos_over_t2(theta)[..., None, None]
@@ -294,7 +676,12 @@ def _se3_exp(xi):
     out = np.zeros(xi.shape[:-1] + (4, 4))
     out[..., :3, :3] = np.eye(3) + a * W + b * W2
     J = np.eye(3) + b * W + c * W2
-    out[..., :3, 3] = np.einsum("...ij,...j->...i", J, v)
+    if huge is not None:
+        K, K2, sin_t, one_minus_cos, j1, j2 = _huge_axis_form(w[huge])
+        out[huge, :3, :3] = np.eye(3) + sin_t[:, None, None] * K + one_minus_cos[:, None, None] * K2
+        J[huge] = np.eye(3) + j1[:, None, None] * K + j2[:, None, None] * K2
+    with np.errstate(over="ignore", invalid="ignore"):   # a huge v: se3_exp's check reports it
+        out[..., :3, 3] = np.einsum("...ij,...j->...i", J, v)
     out[..., 3, 3] = 1.0
     return out
 
@@ -304,7 +691,8 @@ def _se3_log(T):
     theta = np.linalg.norm(w, axis=-1)
     W = _hat3(w)
     Jinv = np.eye(3) - 0.5 * W + _jinv_coefficient(theta)[..., None, None] * (W @ W)
-    v = np.einsum("...ij,...j->...i", Jinv, T[..., :3, 3])
+    with np.errstate(over="ignore", invalid="ignore"):   # a huge t: se3_log's check reports it
+        v = np.einsum("...ij,...j->...i", Jinv, T[..., :3, 3])
     return np.concatenate([w, v], axis=-1)
 
 
@@ -312,6 +700,7 @@ def _se3_inverse(T):
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
     out = np.zeros(T.shape)
     out[..., :3, :3] = Rt
-    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
+    with np.errstate(over="ignore", invalid="ignore"):   # a huge t: inverse's check reports it
+        out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
     out[..., 3, 3] = 1.0
     return out

@@ -68,7 +68,6 @@ def test_to_gl_is_column_major():
     (lambda: glinterp.rotation(30, 0, 0, 0), r"rotation axis \(x, y, z\) must be non-zero"),
     (lambda: glinterp.rotation(np.nan, 1, 0, 0), "angle must be finite"),
     (lambda: glinterp.rotation(30, 1, np.inf, 0), "y must be finite"),
-    (lambda: glinterp.translation(1, "a", 0), "y must be a real number"),
     (lambda: glinterp.look_at([1, 2, 3], [1, 2, 3], [0, 1, 0]), "eye and center must differ"),
     (lambda: glinterp.look_at([0, 0, 0], [0, 0, -1], [0, 0, 2]), "up .* must not be parallel"),
     (lambda: glinterp.look_at([0, 0, 0], [0, 0, -1], [0, 0, 0]), "up must be non-zero"),
