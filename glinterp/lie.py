@@ -355,7 +355,9 @@ def compose(a: ArrayLike, b: ArrayLike, *, check: bool = True) -> Array:
            [ 0.,  0.,  0.,  1.]])
     """
     a, b = _pair(a, b, check)
-    return _checked_result(np.matmul(a, b), check, "a and b", "compose(a, b)")
+    with np.errstate(over="ignore", invalid="ignore"):   # reported by the result check
+        out = np.matmul(a, b)
+    return _checked_result(out, check, "a and b", "compose(a, b)")
 
 
 def inverse(T: ArrayLike, *, check: bool = True) -> Array:
@@ -433,7 +435,9 @@ def between(a: ArrayLike, b: ArrayLike, *, check: bool = True) -> Array:
     glinterp.errors.GlinterpError: a and b must both be rotations (..., 3, 3) or both rigid transforms (..., 4, 4), got shapes (4, 4) and (3, 3)
     """
     a, b = _pair(a, b, check)
-    return _checked_result(np.matmul(inverse(a, check=False), b), check, "a and b", "between(a, b)")
+    with np.errstate(over="ignore", invalid="ignore"):   # reported by the result check
+        out = np.matmul(inverse(a, check=False), b)
+    return _checked_result(out, check, "a and b", "between(a, b)")
 
 
 # --------------------------------------------------------------------------
@@ -513,8 +517,8 @@ def _check_member(M, name):
 
 def _check_skew(Omega, name):
     A = Omega[..., :3, :3]
-    with np.errstate(all="ignore"):
-        asym = np.abs(0.5 * A + 0.5 * np.swapaxes(A, -1, -2)).max(axis=(-2, -1)) * 2.0
+    with np.errstate(over="ignore"):      # A + A^T overflows only for a non-skew A: caught
+        asym = np.abs(A + np.swapaxes(A, -1, -2)).max(axis=(-2, -1))
     scale = np.abs(Omega).max(axis=(-2, -1))
     bad = ~(asym <= SKEW_TOL * scale)
     if Omega.shape[-1] == 4:
@@ -553,12 +557,20 @@ def _hat3(w):
 
 
 def _vee3(M):
-    # Halve before subtracting: (a - b) / 2 overflows for entries near 1e308,
-    # a / 2 - b / 2 does not, and is the same float otherwise (halving is exact).
-    h = 0.5 * M
-    return np.stack([h[..., 2, 1] - h[..., 1, 2],
-                     h[..., 0, 2] - h[..., 2, 0],
-                     h[..., 1, 0] - h[..., 0, 1]], axis=-1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        w = 0.5 * _skew_differences(M)
+    overflowed = ~np.isfinite(w)
+    if overflowed.any():
+        # a - b overflows for entries near 1e308 of opposite signs; a / 2 - b / 2
+        # does not (halving first is exact there, though not for subnormals).
+        w[overflowed] = _skew_differences(0.5 * M)[overflowed]
+    return w
+
+
+def _skew_differences(M):
+    return np.stack([M[..., 2, 1] - M[..., 1, 2],
+                     M[..., 0, 2] - M[..., 2, 0],
+                     M[..., 1, 0] - M[..., 0, 1]], axis=-1)
 
 
 def _series(theta, closed_form, taylor):
