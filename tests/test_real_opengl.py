@@ -173,10 +173,32 @@ def test_tolerance_rejects_a_convention_error(GL):
 
 
 @pytest.mark.parametrize("angle", [-720.0, -360.0, -180.0, -90.0, -1e-3, 0.0, 1e-3, 90.0, 180.0, 270.0, 720.0])
-@pytest.mark.parametrize("axis", [(1, 0, 0), (0, -1, 0), (0, 0, 5), (1, 1, 1), (-3, 2, 1e-3), (1e-4, 0, 0)])
+@pytest.mark.parametrize("axis", [(1, 0, 0), (0, -1, 0), (0, 0, 5), (1, 1, 1), (-3, 2, 1e-3), (1e-4, 0, 0),
+                                  # Lengths far from 1 that Mesa's float32 squares still hold
+                                  # (float32 spans 1e-38 .. 3e38). Mesa leaves the matrix alone
+                                  # for a generic axis shorter than 1e-4 (a deviation from the
+                                  # spec), so tiny generic axes are checked in test_glmatrix.py.
+                                  (1e15, -1e15, 3e14), (1e-15, 0, 0), (0, 0, -1e-30), (1e18, 0, 1e18)])
 def test_rotation_edge_angles_and_axes_match_gl(GL, angle, axis):
     call = [("rotate", (angle, *axis))]
     assert_gl_close(gl_after_calls(GL, call), key_after_calls(call), f"glRotated{(angle, *axis)}")
+
+
+@pytest.mark.parametrize("scale", [1e-15, 1e-6, 1e6, 1e15])
+def test_look_at_far_from_unit_scale_matches_glu(GL, scale):
+    """Scenes at any scale GLU's float32 arithmetic holds: the rotation block to
+    REL_TOL, the translation to REL_TOL of the scene's size."""
+    from OpenGL.GLU import gluLookAt
+    rng = np.random.default_rng(300)
+    for sequence in range(20):
+        args = np.array(random_look_at(rng))
+        args[:6] *= scale
+        GL.glLoadIdentity()
+        gluLookAt(*args)
+        gl_matrix = modelview(GL)
+        V = glinterp.look_at(args[0:3], args[3:6], args[6:9])
+        assert_gl_close(gl_matrix[:3, :3], V[:3, :3], f"gluLookAt{tuple(args)} rotation")
+        assert_gl_close(gl_matrix[:3, 3] / scale, V[:3, 3] / scale, f"gluLookAt{tuple(args)} translation")
 
 
 @pytest.mark.parametrize("seed", range(3))
