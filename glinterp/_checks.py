@@ -22,6 +22,10 @@ MIN_SPACING = 1e-100
 MAX_SPAN = 1e100
 MIN_SPACING_RATIO = 1e-12
 
+# as_metric's bounds on the largest entry of W.
+MIN_METRIC_SCALE = 1e-100
+MAX_METRIC_SCALE = 1e100
+
 # numpy dtype kinds that hold real numbers: signed, unsigned integers, floats.
 _REAL_KINDS = "iuf"
 
@@ -196,13 +200,24 @@ def _check_increasing(at, spacing, name):
 
 
 def as_metric(W, name="W"):
-    """The 3x3 metric matrix of <X, Y>_W = Tr(X^T Y W): symmetric positive definite."""
+    """The 3x3 metric matrix of <X, Y>_W = Tr(X^T Y W): symmetric positive definite,
+    with its largest entry in [MIN_METRIC_SCALE, MAX_METRIC_SCALE] = [1e-100, 1e100].
+
+    Scaling ``W`` by a positive number changes no projection (the argmin is the
+    same), so the bound costs nothing, and it keeps ``A W`` and its SVD far
+    from overflow and underflow. A fresh copy; None is the identity.
+    """
     if W is None:
         return np.eye(3)
     W = as_float_array(W, name, (3, 3))
     if W.ndim != 2:
         raise GlinterpError(f"{name} must be a single 3x3 matrix, got shape {W.shape}")
-    scale = max(np.abs(W).max(), np.finfo(float).tiny)
+    scale = np.abs(W).max()
+    if scale == 0.0:
+        raise GlinterpError(f"{name} must be positive definite, got the zero matrix")
+    if not MIN_METRIC_SCALE <= scale <= MAX_METRIC_SCALE:
+        raise GlinterpError(f"{name} must have its largest entry in [{MIN_METRIC_SCALE:g}, "
+                            f"{MAX_METRIC_SCALE:g}] (only its shape matters: rescale it), got {scale:.3g}")
     if not np.allclose(W, W.T, rtol=0.0, atol=1e-12 * scale):
         raise GlinterpError(f"{name} must be symmetric, got W - W^T with max |entry| "
                             f"{np.abs(W - W.T).max():.3g}")

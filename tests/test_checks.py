@@ -17,7 +17,7 @@ from scipy.interpolate import CubicSpline
 import glinterp
 from glinterp import GlinterpError
 from glinterp._checks import (MAX_SPAN, MIN_SPACING, MIN_SPACING_RATIO, as_count, as_flag, as_float_array,
-                              as_point3, as_scalar, as_times)
+                              as_metric, as_point3, as_scalar, as_times)
 
 
 # ----------------------------------------------------------------------
@@ -169,6 +169,33 @@ def test_as_float_array_keeps_float64_arrays_and_converts_the_rest():
     assert type(as_float_array(np.matrix(np.eye(2)), "a")) is np.ndarray
 
 
+@pytest.mark.parametrize("W, match", [
+    (np.eye(3) * 1e101, r"W must have its largest entry in \[1e-100, 1e\+100\].*got 1e\+101"),
+    (np.eye(3) * 1e308, r"got 1e\+308"),
+    (np.eye(3) * 1e-101, r"got 1e-101"),
+    (np.eye(3) * 5e-324, r"got 4.94e-324"),
+    (np.zeros((3, 3)), "W must be positive definite, got the zero matrix"),
+    (np.diag([1.0, 1.0, 1e-13]), "W must be positive definite, got smallest eigenvalue 1e-13"),
+    (np.full((3, 3), 1e100), "W must be positive definite"),
+    (np.eye(3)[None], r"W must be a single 3x3 matrix, got shape \(1, 3, 3\)"),
+])
+def test_as_metric_rejects(W, match):
+    with pytest.raises(GlinterpError, match=match):
+        as_metric(W)
+
+
+def test_as_metric_at_its_bounds_gives_the_unscaled_projection():
+    # Only W's shape matters: at both ends of the range the projection is W = diag(1, 2, 3)'s.
+    A = glinterp.rotation(30, 1, 2, 3)[:3, :3] + 0.05
+    shape = np.diag([1.0, 2.0, 3.0])
+    expected = glinterp.project_so3(A, shape)
+    for scale in (1e-100 / 1.0, 1e100 / 3.0):
+        W = as_metric(shape * scale)
+        np.testing.assert_array_equal(W, shape * scale)
+        np.testing.assert_allclose(glinterp.project_so3(A, W), expected, atol=1e-12)
+    assert as_metric(None).tolist() == np.eye(3).tolist()
+
+
 # ----------------------------------------------------------------------
 # Fuzz: garbage into every function of lie and glmatrix.
 
@@ -227,6 +254,9 @@ ARRAY_FUNCTIONS = [
     (glinterp.look_at, [[0, 0, 5], [0, 0, 0], [0, 1, 0]], [(3,), (3,), (3,)]),
     (glinterp.to_gl, [rigid_key()], [(4, 4)]),
     (glinterp.from_gl, [np.eye(4).ravel()], [(16,)]),
+    (as_metric, [np.diag([1.0, 2.0, 3.0])], [(3, 3)]),
+    (as_times, [[0.0, 1.0, 2.5]], [(3,)]),
+    (as_point3, [[1.0, 2.0, 3.0], "p"], [(3,)]),
 ]
 SCALAR_FUNCTIONS = [
     (glinterp.translation, [1.0, 2.0, 3.0]),
