@@ -492,20 +492,17 @@ def _where(array, index, tail_ndim):
 def _check_member(M, name):
     """Raise unless every finite (..., n, n) ``M`` is a rotation (n = 3) or a
     rigid transform (n = 4) within RIGID_TOL."""
-    R = M[..., :3, :3]
     with np.errstate(all="ignore"):           # huge entries: the errors become inf, still caught
-        orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-2, -1))
-        det = np.linalg.det(R)
+        orth, det, bottom = _membership_errors(M)
     bad = ~(orth <= RIGID_TOL) | ~(det > 0)
-    if M.shape[-1] == 4:
-        bottom = np.abs(M[..., 3, :] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
+    if bottom is not None:
         bad |= ~(bottom <= RIGID_TOL)
     if not bad.any():
         return
     index = np.unravel_index(np.argmax(bad), bad.shape) if bad.ndim else ()
     kind = "a rotation" if M.shape[-1] == 3 else "a rigid transform"
     where = _where(M, index, 2)
-    if M.shape[-1] == 4 and not bottom[index] <= RIGID_TOL:
+    if bottom is not None and not bottom[index] <= RIGID_TOL:
         raise GlinterpError(f"{name} is not {kind}{where}: its bottom row must be [0, 0, 0, 1] "
                             f"(within {RIGID_TOL:g}), got {M[index][3].tolist()}")
     if not orth[index] <= RIGID_TOL:
@@ -513,6 +510,32 @@ def _check_member(M, name):
                             f"exceeds {RIGID_TOL:g}")
     raise GlinterpError(f"{name} is not {kind}{where}: det R = {det[index]:.6g}, it must be +1 "
                         "(a reflection or a singular matrix is no rotation)")
+
+
+def _membership_errors(M):
+    """Per matrix of the (..., n, n) stack: ``max |R^T R - I|``, ``det R`` and, for
+    n = 4, ``max |bottom row - [0, 0, 0, 1]|`` (else None).
+
+    Written on the entries as flat arrays (dot products of the columns, their
+    triple product): several times faster than batched matmul and LAPACK's det
+    on stacks of small matrices.
+    """
+    n = M.shape[-1]
+    flat = M.reshape(-1, n * n)
+    r = [[flat[:, n * i + j] for j in range(3)] for i in range(3)]      # r[i][j] = R_ij
+
+    def column_dot(i, j):
+        return r[0][i] * r[0][j] + r[1][i] * r[1][j] + r[2][i] * r[2][j]
+    orth = np.maximum.reduce([np.abs(column_dot(i, j) - (i == j)) for i in range(3) for j in range(i, 3)])
+    det = (r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+           - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+           + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]))
+    shape = M.shape[:-2]
+    bottom = None
+    if n == 4:
+        bottom = np.maximum.reduce([np.abs(flat[:, 12]), np.abs(flat[:, 13]), np.abs(flat[:, 14]),
+                                    np.abs(flat[:, 15] - 1.0)]).reshape(shape)
+    return orth.reshape(shape), det.reshape(shape), bottom
 
 
 def _check_skew(Omega, name):
