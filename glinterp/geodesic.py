@@ -135,7 +135,7 @@ class GeodesicCurve(SE3Curve):
         >>> keys = np.stack([np.eye(4)] * 2); keys[1, 2, 3] = 4.0
         >>> out = np.empty((1, 4, 4))
         >>> GeodesicCurve(np.array([0.0, 1.0]), keys).write(np.array([0.25]), out, inverse=True)
-        >>> out[0, :3, 3].tolist()
+        >>> (out[0, :3, 3] + 0.0).tolist()          # + 0.0: -0.0 prints as 0.0
         [0.0, 0.0, -1.0]
         """
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)

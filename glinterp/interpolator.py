@@ -285,7 +285,7 @@ class Interpolator:
         [1.0, 2.0, 3.0]
         """
         x, y, z = _gl_numbers("IglTranslated(x, y, z)", args, ("x", "y", "z"))
-        self._set_active(self._active @ translation(x, y, z), "IglTranslated(x, y, z)")
+        self._set_active(lambda: self._active @ translation(x, y, z), "IglTranslated(x, y, z)")
 
     def IglRotated(self, *args: float) -> None:
         """``IglRotated(angle, x, y, z)``: C <- C . R, exactly as ``glRotated``.
@@ -316,7 +316,7 @@ class Interpolator:
         [[0.0, -1.0], [1.0, 0.0]]
         """
         angle, x, y, z = _gl_numbers("IglRotated(angle, x, y, z)", args, ("angle", "x", "y", "z"))
-        self._set_active(self._active @ rotation(angle, x, y, z), "IglRotated(angle, x, y, z)")
+        self._set_active(lambda: self._active @ rotation(angle, x, y, z), "IglRotated(angle, x, y, z)")
 
     def IPushMatrix(self, time: float | None = None) -> None:
         """Append the active matrix as a keyframe (unlike ``glPushMatrix``).
@@ -465,7 +465,7 @@ class Interpolator:
         >>> paper_interpolator().getGLInterpolation(3, dtype=np.float32)[0, 12:].tolist()
         [4.0, 0.0, 5.5, 1.0]
         """
-        n = as_count(n, "n")
+        n = _sample_count(n)
         dtype = _float_dtype(dtype)
         curve = self._build()
         out = np.zeros((n, 16), dtype=dtype)
@@ -608,7 +608,7 @@ class Interpolator:
         >>> paper_interpolator().sample(11).shape
         (11, 4, 4)
         """
-        n = as_count(n, "n")
+        n = _sample_count(n)
         curve = self._build()
         out = np.zeros((n, 4, 4))
         curve.write(np.linspace(*curve.domain, n), out, zeroed=True)
@@ -733,7 +733,9 @@ class Interpolator:
     # ------------------------------------------------------------------
     # Internals.
 
-    def _set_active(self, product, call):
+    def _set_active(self, product_of, call):
+        with np.errstate(over="ignore", invalid="ignore"):
+            product = product_of()
         if not np.isfinite(product).all():
             raise GlinterpError(f"{call}: the active matrix would overflow float64 (largest entry "
                                 f"now {np.abs(self._active).max():g}); it is left as it was")
@@ -741,7 +743,7 @@ class Interpolator:
 
     def _translations(self, n, inverse):
         """Translations of ``n`` samples (of their inverses), written chunk by chunk."""
-        n = as_count(n, "n")
+        n = _sample_count(n)
         curve = self._build()
         t = np.linspace(*curve.domain, n)
         out = np.empty((n, 3))
@@ -818,16 +820,17 @@ class Interpolator:
                 f"method {self.method!r} needs at least {needed} keys{hint}, got {count}: add keys "
                 "with IPushMatrix(), IgluLookAt(eye..., center..., up...) or inputdata(M)")
         keys = np.array(self._keys)
-        if self.interpolate_inverse:
-            keys = inverse(keys, check=False)
-            _check_curve_bound(keys[:, :3, 3], "keys (their inverses' translations)")
         times = self._knots(count)
         with np.errstate(over="ignore", invalid="ignore"):
+            if self.interpolate_inverse:
+                keys = inverse(keys, check=False)
+                _check_curve_bound(keys[:, :3, 3], "keys (their inverses' translations)")
             curve = self._curve_of(times, keys)
         return _InverseCurve(curve) if self.interpolate_inverse else curve
 
     def _curve_of(self, times, keys):
         """The method's SE(3) curve of ``keys``; a clear error if it would overflow."""
+        _check_curve_bound(np.diff(keys[:, :3, 3], axis=0), "keys (the steps between their translations)")
         if self.method == "geodesic":
             curve = GeodesicCurve(times, keys)
             _check_curve_bound(curve.coefficient_bound(), "keys")
@@ -836,13 +839,22 @@ class Interpolator:
         if self.method == "natural":
             ambient = NaturalCurve(times, values)
         elif self.method == "cardinal":
-            _check_curve_bound(values[2:] - values[:-2], "keys")
+            # The Hermite coefficients are about (1 - tension) * slope * spacing:
+            # refuse what would overflow before scipy sees a non-finite slope.
+            steps = np.abs(values[2:] - values[:-2]).max() * (np.diff(times).max() / (times[2:] - times[:-2]).min())
+            _check_curve_bound(steps, "keys")
+            _check_curve_bound(abs(1.0 - self.tension) * steps, f"tension {self.tension!r}",
+                               "choose a tension of smaller magnitude")
             ambient = CardinalCurve(times, values, self.tension)
-            _check_curve_bound(ambient.coefficient_bound(), f"tension ({self.tension!r})")
+            if not _within_bound(ambient.coefficient_bound()) and \
+                    _within_bound(CardinalCurve(times, values, 0.0).coefficient_bound()):
+                _check_curve_bound(ambient.coefficient_bound(), f"tension {self.tension!r}",
+                                   "choose a tension of smaller magnitude")
         else:
             ambient = BezierCurve(times, values)
-        _check_curve_bound(ambient.coefficient_bound(), "keys")
-        _check_curve_bound(ambient.coefficient_bound() * np.abs(self._W).max(), "W")
+        bound = ambient.coefficient_bound()
+        _check_curve_bound(bound, "keys")
+        _check_curve_bound(bound.max() * np.abs(self._W).max(), "W", "scale W or the keys down")
         return _ProjectedCurve(ambient, self._W)
 
 
@@ -876,18 +888,31 @@ class _InverseCurve(SE3Curve):
         self._curve.write(t, out, gl=gl, inverse=not inverse, zeroed=zeroed)
 
 
-def _check_curve_bound(values, name):
+def _within_bound(values):
+    return bool(np.max(np.abs(values)) < _CURVE_BOUND)
+
+
+def _check_curve_bound(values, name, hint="scale the keys down"):
     """Raise, naming ``name``, if ``values`` (coefficient magnitudes) may overflow float64."""
     bound = np.max(np.abs(values))
     if not bound < _CURVE_BOUND:
         raise GlinterpError(f"{name}: the curve would overflow float64 (coefficients reach "
-                            f"{bound:.3g}, the limit is {_CURVE_BOUND:g}); scale the keys down")
+                            f"{bound:.3g}, the limit is {_CURVE_BOUND:g}); {hint}")
+
+
+def _sample_count(n):
+    """A sample count whose (n, 4, 4) float64 result numpy can address."""
+    n = as_count(n, "n")
+    if n > np.iinfo(np.intp).max // 128:
+        raise GlinterpError(f"n must be at most {np.iinfo(np.intp).max // 128} (the largest array "
+                            f"of n 4x4 float64 poses numpy can address), got {n}")
+    return n
 
 
 def _float_dtype(dtype):
     try:
         dtype = np.dtype(dtype)
-    except TypeError as exc:
+    except (TypeError, ValueError) as exc:
         raise TypeError(f"dtype must be numpy.float32 or numpy.float64, got {dtype!r} ({exc})") from None
     if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
         raise GlinterpError(f"dtype must be numpy.float32 or numpy.float64, got {dtype}")
@@ -922,14 +947,15 @@ def _check_rigid(keys, name_of, orthonormal=True):
     """
     bottom_error = np.abs(keys[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
     R = keys[:, :3, :3]
-    det = np.linalg.det(R)
-    orth_error = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-2, -1))
-    for k in np.flatnonzero((bottom_error > RIGID_TOL) | (det <= 0)
-                            | (orthonormal & (orth_error > RIGID_TOL))):
+    with np.errstate(over="ignore", invalid="ignore"):     # huge entries: inf/NaN fail below
+        det = np.linalg.det(R)
+        orth_error = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-2, -1))
+    for k in np.flatnonzero((bottom_error > RIGID_TOL) | ~(det > 0)
+                            | (orthonormal & ~(orth_error <= RIGID_TOL))):
         name = name_of(int(k))
         if bottom_error[k] > RIGID_TOL:
             raise GlinterpError(f"{name} must have bottom row [0, 0, 0, 1], got {keys[k, 3].tolist()}")
-        if det[k] <= 0:
+        if not det[k] > 0:
             raise GlinterpError(f"{name} is not a rigid transform: its rotation block has determinant "
                                 f"{det[k]:.6g} (a reflection or singular), it must be +1")
         raise GlinterpError(

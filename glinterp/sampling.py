@@ -25,6 +25,7 @@ import numpy as np
 
 from ._polar import CHUNK, rotation_factor_soa, scratch
 from . import lie
+from .errors import GlinterpError
 
 __all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows", "newton_rotations"]
 
@@ -298,6 +299,7 @@ class PoseWriter:
         def emit(start, stop, V, scale):
             if inverse:
                 _invert_translation(V, scale)
+            _check_translations(V[_TRANSLATION:_TRANSLATION + 3], t[start:stop])
             chunk_out = flat[start:stop]
             for row, column in rotation_columns:
                 np.multiply(V[row], scale, out=chunk_out[:, column])
@@ -312,8 +314,18 @@ class PoseWriter:
             poses = self._exact(t[bad])
             if inverse:
                 poses = lie.inverse(poses, check=False)
+            _check_translations(poses[:, :3, 3].T, t[bad])
             flat[bad] = (np.swapaxes(poses, -1, -2) if gl else poses).reshape(-1, 16)
 
+
+
+def _check_translations(p, t):
+    """The final guard: no non-finite pose leaves the library (rotation rows are
+    bounded by construction; translations can overflow for extreme keys)."""
+    if not np.isfinite(p).all():
+        where = int(np.flatnonzero(~np.isfinite(p).all(axis=0))[0])
+        raise GlinterpError(f"the pose at t = {float(t[where])!r} overflows float64: the keys' "
+                            "translations (or W, tension) are too large; scale the keys down")
 
 
 def _invert_translation(V, scale):
