@@ -99,8 +99,8 @@ def new_interpolator(method: str = "natural", **settings) -> Interpolator:
     ----------
     method : {"natural", "cardinal", "bezier", "geodesic"}
     **settings
-        ``W``, ``tension``, ``interpolate_inverse``, ``keys``, ``times``: as for
-        :class:`~glinterp.Interpolator`.
+        ``W``, ``tension``, ``interpolate_inverse``, ``keys``, ``times``,
+        ``from_look_at``: keyword-only, as for :class:`~glinterp.Interpolator`.
 
     Returns
     -------

@@ -83,7 +83,8 @@ class SE3Curve:
         self.write(t.reshape(-1), out.reshape(-1, 4, 4))
         return out
 
-    def write(self, t, out, *, gl=False, inverse=False, zeroed=False):  # pragma: no cover
+    def write(self, t: np.ndarray, out: np.ndarray, *, gl: bool = False, inverse: bool = False,
+              zeroed: bool = False) -> None:
         """Write the poses at ``t`` into ``out`` (see :meth:`PoseWriter.write`).
 
         Parameters

@@ -54,7 +54,7 @@ def test_extreme_times_one_at_a_time_are_a_clear_error_naming_time(method, times
         for key, time in zip(keys_of(4), times):
             interp.inputdata(key, time=time)
     assert len(interp) < 4                         # the offending key was not added
-    interp.sample(3) if len(interp) >= glinterp.interpolator.MIN_KEYS[method] else None
+    assert interp.key_times.tolist() == list(map(float, times[:len(interp)]))
 
 
 @pytest.mark.parametrize("n", [2**62, 10**400])
