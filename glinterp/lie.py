@@ -161,6 +161,9 @@ def so3_exp(w: ArrayLike, *, check: bool = True) -> Array:
     w : array_like, shape (..., 3)
         Rotation vector: axis times angle in radians. Any finite size: angles
         such as 1e300 are reduced modulo 2 pi (exactly, by ``sin``/``cos``).
+        Beyond ``|w|`` ~ 1e16 the float spacing of ``|w|`` exceeds 2 pi, so only
+        the axis is well defined: the result is a rotation about it, by the
+        exact angle when ``w`` has a single non-zero entry.
     check : bool, optional
         Require finite entries (default True).
 
