@@ -236,6 +236,20 @@ def garbage(shape):
     }
 
 
+def scalar_garbage():
+    """Bad (or extreme but valid) single numbers, for the arguments that take one."""
+    return {
+        "NaN number": np.nan,
+        "inf number": np.inf,
+        "float32 -inf": np.float32("-inf"),
+        "1e308 number": 1e308,
+        "-1.7e308 number": -1.7976931348623157e308,
+        "5e-324 number": 5e-324,
+        "huge int number": 10 ** 400,
+        "0-d NaN array": np.array(np.nan),
+    }
+
+
 def rigid_key():
     return glinterp.se3_exp([0.3, -0.2, 0.1, 1.0, 2.0, 3.0])
 
@@ -271,7 +285,7 @@ def fuzz_cases():
                 yield pytest.param(function, args, slot, value, id=f"{function.__name__}-{slot}-{label}")
     for function, args in SCALAR_FUNCTIONS:
         for slot in range(len(args)):
-            for label, value in garbage((1,)).items():
+            for label, value in {**garbage((1,)), **scalar_garbage()}.items():
                 yield pytest.param(function, args, slot, value, id=f"{function.__name__}-{slot}-{label}")
 
 
