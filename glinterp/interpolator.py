@@ -58,6 +58,9 @@ class Interpolator:
         Initial keyframes, validated like :meth:`inputdata`.
     times : array_like, shape (K,), optional
         Key times for ``keys``, strictly increasing.
+    from_look_at : sequence of bool, optional
+        One flag per key in ``keys``: which keys came from ``IgluLookAt``
+        (view matrices). Default all False.
 
     Notes
     -----
@@ -85,7 +88,7 @@ class Interpolator:
     """
 
     def __init__(self, method="natural", W=None, tension=0.0, interpolate_inverse=False,
-                 keys=None, times=None):
+                 keys=None, times=None, from_look_at=None):
         self.method = method
         self.W = W
         self.tension = tension
@@ -96,9 +99,11 @@ class Interpolator:
         self._from_look_at = []   # True for keys added by IgluLookAt
         self._curve = None
         if keys is not None:
-            self._add_many(keys, times)
+            self._add_many(keys, times, from_look_at)
         elif times is not None:
             raise GlinterpError("times was given without keys")
+        elif from_look_at is not None:
+            raise GlinterpError("from_look_at was given without keys")
 
     # ------------------------------------------------------------------
     # Settings: validated on assignment; changing one rebuilds the curve.
@@ -268,6 +273,18 @@ class Interpolator:
         return self._knots(len(self._keys))
 
     @property
+    def key_times(self):
+        """The key times as given, shape (K,), or None when the keys have no times."""
+        if not self._times or self._times[0] is None:
+            return None
+        return np.array(self._times, dtype=np.float64)
+
+    @property
+    def from_look_at(self):
+        """Which keys came from ``IgluLookAt``: one bool per key (a tuple)."""
+        return tuple(self._from_look_at)
+
+    @property
     def domain(self):
         """``(t_start, t_end)``, the range of ``t`` the curve covers."""
         return self._build().domain
@@ -337,7 +354,7 @@ class Interpolator:
         self._from_look_at.append(from_look_at)
         self._curve = None
 
-    def _add_many(self, keys, times):
+    def _add_many(self, keys, times, from_look_at):
         keys = as_float_array(keys, "keys", (4, 4))
         if keys.ndim != 3:
             raise GlinterpError(f"keys must have shape (K, 4, 4), got shape {keys.shape}")
@@ -345,11 +362,12 @@ class Interpolator:
             times = as_float_array(times, "times")
             if times.shape != (len(keys),):
                 raise GlinterpError(f"times must have shape ({len(keys)},), one per key, got shape {times.shape}")
+        flags = _look_at_flags(from_look_at, len(keys))
         # Validate the whole stack at once: per-key checks cost ~15 us each,
         # which dominated building an Interpolator from 10,000 keys.
         _check_rigid(keys, lambda k: f"keys[{k}]")
         for k, key in enumerate(keys.copy()):
-            self._append(key, None if times is None else float(times[k]), from_look_at=False)
+            self._append(key, None if times is None else float(times[k]), from_look_at=flags[k])
 
     def _check_time(self, time):
         k = len(self._keys)
@@ -447,6 +465,21 @@ def _gl_numbers(signature, args, names):
             raise GlinterpError(f"{signature}: {name} must be finite, got {value}")
         values.append(value)
     return values
+
+
+def _look_at_flags(from_look_at, count):
+    """One bool per key from ``from_look_at`` (None: all False)."""
+    if from_look_at is None:
+        return [False] * count
+    if isinstance(from_look_at, (str, bytes)) or not hasattr(from_look_at, "__len__"):
+        raise TypeError(f"from_look_at must be a sequence of bools, got {type(from_look_at).__name__}")
+    flags = list(from_look_at)
+    if len(flags) != count:
+        raise GlinterpError(f"from_look_at must have one flag per key ({count}), got {len(flags)}")
+    for k, flag in enumerate(flags):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise TypeError(f"from_look_at[{k}] must be a bool, got {type(flag).__name__} {flag!r}")
+    return [bool(flag) for flag in flags]
 
 
 def _point3(value, name):
