@@ -1,0 +1,113 @@
+"""Output files: checked paths and atomic writes.
+
+A file the library writes (a glTF scene, a keyframe file) is written to a
+temporary file in the target's folder and renamed over the target only once
+it is complete, so a failed or interrupted write never leaves a half-written
+file, and an existing file is replaced in one step (``os.replace``).
+"""
+
+import os
+import pathlib
+import tempfile
+
+from .errors import GlinterpError
+
+__all__ = ["output_path", "write_atomically"]
+
+
+def output_path(file, name, suffixes=None):
+    """``file`` as a :class:`pathlib.Path` to write, checked before any work is done.
+
+    Parameters
+    ----------
+    file : str or os.PathLike
+        Where to write.
+    name : str
+        The argument's name, for error messages.
+    suffixes : tuple of str, optional
+        The accepted suffixes (lower case, with the dot), compared case-insensitively.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    TypeError
+        ``file`` is not a str or path.
+    GlinterpError
+        The suffix is not one of ``suffixes``, the folder does not exist or is
+        not writable, or ``file`` is a folder.
+
+    Examples
+    --------
+    >>> output_path("scene.glb", "file", (".glb", ".gltf")).suffix
+    '.glb'
+    """
+    if not isinstance(file, (str, os.PathLike)):
+        raise TypeError(f"{name} must be a str or os.PathLike, got {type(file).__name__} {file!r}")
+    path = pathlib.Path(file)
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        raise GlinterpError(f"{name} must end in {' or '.join(suffixes)}, got {str(path)!r}")
+    folder = path.parent
+    if not folder.is_dir():
+        raise GlinterpError(f"{name}: cannot write {str(path)!r}: folder {str(folder)!r} does not exist")
+    if path.is_dir():
+        raise GlinterpError(f"{name}: cannot write {str(path)!r}: it is a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise GlinterpError(f"{name}: cannot write {str(path)!r}: folder {str(folder)!r} is not writable")
+    return path
+
+
+def write_atomically(path, data, name="file"):
+    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
+
+    The new file gets the permissions a plain ``open(path, "wb")`` would give
+    (``0o666`` less the umask). On any failure the temporary file is removed
+    and ``path`` is left as it was.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The target, as returned by :func:`output_path`.
+    data : bytes
+        The whole content.
+    name : str
+        The argument's name, for error messages.
+
+    Raises
+    ------
+    GlinterpError
+        The operating system refused the write (the message says why).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "out.txt"
+    >>> write_atomically(target, b"hello")
+    >>> target.read_bytes()
+    b'hello'
+    """
+    try:
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:
+        raise GlinterpError(f"{name}: cannot write {str(path)!r}: {exc.strerror}") from None
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.chmod(temporary, 0o666 & ~_umask())
+        os.replace(temporary, path)
+    except BaseException as exc:
+        os.unlink(temporary)
+        if isinstance(exc, OSError):
+            raise GlinterpError(f"{name}: cannot write {str(path)!r}: {exc.strerror}") from None
+        raise
+
+
+def _umask():
+    # The umask can only be read by setting it; set it straight back.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
