@@ -37,11 +37,14 @@ at most ``h^2 / 8 max |f''|`` (the Peano kernel of the linear interpolant has
 with the maxima over the interval; ``phi'' = omega' + O(h)``, the body
 angular acceleration, and derivatives in seconds are those in the curve's
 parameter times ``((t1 - t0) / duration)^2``. Every entry of a rotation matrix
-is then off by at most that angle (``|R_a - R_b|_2 = 2 sin(angle / 2)``). A
-first-order form, from the speeds ``v`` and ``omega`` alone, is ``h v / 2``
-and ``h omega / 2`` (times ``(angle/2) / sin(angle/2)``, ~1, for the
-rotation). At the sample times a player reproduces the poses to float32
-precision.
+is then off by at most that angle (``|R_a - R_b|_2 = 2 sin(angle / 2)``). This
+needs ``f''`` bounded on the interval (natural, cardinal and Bezier curves;
+the geodesic inside a segment, where the error is 0). Where the velocity jumps
+(the geodesic's interior keys), the first-order form holds, from the speeds
+``v`` and ``omega`` alone: ``|f(s) - lerp| <= 2 lambda (1 - lambda) h max |f'|
+<= h / 2 max |f'|``, i.e. ``h v / 2`` and ``h omega / 2`` (times
+``(angle/2) / sin(angle/2)``, ~1, for the rotation). At the sample times a
+player reproduces the poses to float32 precision.
 """
 
 import math

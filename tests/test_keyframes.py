@@ -1,0 +1,203 @@
+"""Keyframe files: exact round trips, the committed example, strict loading."""
+
+import inspect
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+import glinterp
+from glinterp.keyframes import FIELDS, dumps, load, loads, save
+
+EXAMPLE = Path(__file__).parent.parent / "examples" / "keys" / "paper.json"
+finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, allow_subnormal=True)
+
+
+def same_interpolator(a, b):
+    """Bit-for-bit equal keys, times and settings, and equal samples."""
+    assert a.keys.tobytes() == b.keys.tobytes()                   # also tells -0.0 from 0.0
+    assert (a.key_times is None) == (b.key_times is None)
+    if a.key_times is not None:
+        assert a.key_times.tobytes() == b.key_times.tobytes()
+    assert (a.method, a.interpolate_inverse, a.from_look_at, a.is_view_path) == \
+        (b.method, b.interpolate_inverse, b.from_look_at, b.is_view_path)
+    assert a.W.tobytes() == b.W.tobytes()
+    assert np.float64(a.tension).tobytes() == np.float64(b.tension).tobytes()
+    if len(a) >= 4:
+        assert a.sample(17).tobytes() == b.sample(17).tobytes()
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(0, 7),
+       method=st.sampled_from(glinterp.METHODS), tension=finite, offset=finite,
+       timed=st.booleans(), inverse=st.booleans(), flags=st.integers(0, 2**7 - 1))
+def test_round_trip_is_exact(tmp_path_factory, seed, count, method, tension, offset, timed, inverse, flags):
+    rng = np.random.default_rng(seed)
+    keys = np.zeros((count, 4, 4))
+    keys[:, 3, 3] = 1.0
+    if count:
+        keys[:, :3, :3] = Rotation.random(count, random_state=seed % 2**31).as_matrix()
+    keys[:, :3, 3] = rng.normal(size=(count, 3)) * 10.0 ** rng.integers(-8, 8, size=(count, 1)) + offset
+    A = rng.normal(size=(3, 3))
+    W = A @ A.T + 0.5 * np.eye(3)
+    times = np.cumsum(rng.uniform(1e-3, 5.0, size=count)) + offset if timed and count else None
+    original = glinterp.Interpolator(method, W=W, tension=tension, interpolate_inverse=inverse,
+                                     keys=keys if count else None, times=times,
+                                     from_look_at=[bool(flags >> k & 1) for k in range(count)] if count else None)
+    path = save(original, tmp_path_factory.mktemp("keys") / "keys.json")
+    same_interpolator(load(path), original)
+    assert dumps(load(path)) == path.read_text()
+
+
+def test_view_keys_round_trip(tmp_path):
+    camera = glinterp.Interpolator("cardinal", tension=0.25, interpolate_inverse=True)
+    for k, eye in enumerate([(5, 0, 1), (0, 5, 2), (-5, 0, 3), (0, -5, 4), (5, 0, 5)]):
+        camera.look_at(eye, (0, 0, 0), (0, 0, 1), time=0.5 * k)
+    loaded = load(save(camera, tmp_path / "camera.json"))
+    assert loaded.is_view_path and loaded.from_look_at == (True,) * 5
+    same_interpolator(loaded, camera)
+
+
+def test_the_committed_example_is_the_papers_keys():
+    paper = glinterp.paper_interpolator()
+    assert EXAMPLE.read_text() == dumps(paper)
+    loaded = load(EXAMPLE)
+    same_interpolator(loaded, paper)
+    # Against the paper's table itself (section 12): positions and x-rotations.
+    for key, (angle, position) in zip(loaded.keys, glinterp.PAPER_KEYS):
+        np.testing.assert_array_equal(key[:3, 3], position)
+        np.testing.assert_allclose(key[:3, :3], Rotation.from_euler("x", angle, degrees=True).as_matrix(),
+                                   atol=1e-15)
+
+
+def test_schema_fields_in_the_file():
+    document = json.loads(dumps(glinterp.paper_interpolator()))
+    assert tuple(document) == FIELDS
+    assert document["version"] == 1 and document["closed"] is False and document["times"] is None
+
+
+# ----------------------------------------------------------------------
+# Strict loading.
+
+def paper_document(**changes):
+    document = json.loads(EXAMPLE.read_text())
+    document.update(changes)
+    return document
+
+
+def rejected(document_or_text, match, tmp_path):
+    text = document_or_text if isinstance(document_or_text, str) else json.dumps(document_or_text)
+    path = tmp_path / "bad.json"
+    path.write_text(text)
+    with pytest.raises(glinterp.GlinterpError, match=match):
+        load(path)
+
+
+def test_malformed_json(tmp_path):
+    text = EXAMPLE.read_text()
+    rejected(text[:200], r"bad\.json: malformed JSON at line \d+ column \d+", tmp_path)
+    rejected("[1, 2]", r"the file must hold a JSON object, got list", tmp_path)
+    rejected(text.replace('"tension": 0.0', '"tension": NaN'), r"NaN is not a number JSON allows", tmp_path)
+    rejected(text.replace('"tension": 0.0', '"tension": 0.0, "tension": 1.0'),
+             r"field 'tension' appears more than once", tmp_path)
+
+
+@pytest.mark.parametrize("changes, match", [
+    ({"version": 2}, r"version 2 is not supported: this glinterp reads version 1"),
+    ({"version": "1"}, r"version must be an integer, got '1'"),
+    ({"version": True}, r"version must be an integer, got True"),
+    ({"format": "something"}, r"format must be 'glinterp-keyframes', got 'something'"),
+    ({"method": "spline"}, r"method must be one of .*got 'spline'"),
+    ({"method": 3}, r"method must be a string, got 3"),
+    ({"tension": "0.5"}, r"tension must be a number, got '0\.5'"),
+    ({"tension": False}, r"tension must be a number, got False"),
+    ({"interpolate_inverse": 0}, r"interpolate_inverse must be true or false, got 0"),
+    ({"closed": "no"}, r"closed must be true or false, got 'no'"),
+    ({"W": [[1, 0, 0], [0, 1, 0]]}, r"W must be a 3x3 matrix"),
+    ({"W": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}, r"W must be positive definite"),
+    ({"W": [[1, 0, 0], [0, 1, 0], [0, 0, None]]}, r"W\[2\]\[2\] must be a number, got None"),
+    ({"keys": {"0": 1}}, r"keys must be a list of 4x4 matrices, got dict"),
+    ({"times": [0, 1, 2]}, r"times must be null or a list of 4 numbers \(one per key\)"),
+    ({"times": [0, 1, 1, 2]}, r"times must be strictly increasing: times\[2\] = 1\.0 is not after times\[1\] = 1\.0"),
+    ({"times": [0, 2, 1, 3]}, r"times\[2\] = 1\.0 is not after times\[1\] = 2\.0"),
+    ({"times": [0, 1, "2", 3]}, r"times\[2\] must be a number, got '2'"),
+    ({"from_look_at": [False] * 3}, r"from_look_at must be a list of 4 booleans \(one per key\)"),
+    ({"from_look_at": [False, 1, False, False]}, r"from_look_at\[1\] must be true or false, got 1"),
+])
+def test_bad_fields(tmp_path, changes, match):
+    rejected(paper_document(**changes), match, tmp_path)
+
+
+def test_bad_keys(tmp_path):
+    keys = paper_document()["keys"]
+    rejected(paper_document(keys=keys[:2] + [keys[2][:3]] + keys[3:]),
+             r"keys\[2\] must be a 4x4 matrix: a list of 4 rows", tmp_path)
+    broken_row = [row[:] for row in keys[1]]
+    broken_row[3] = [0.0, 0.0, 1.0]
+    rejected(paper_document(keys=[keys[0], broken_row] + keys[2:]), r"keys\[1\]\[3\] must be a row of 4 numbers",
+             tmp_path)
+    sheared = [row[:] for row in keys[3]]
+    sheared[0][1] = 0.1
+    rejected(paper_document(keys=keys[:3] + [sheared]), r"keys\[3\] is not a rigid transform", tmp_path)
+    mirrored = [row[:] for row in keys[0]]
+    mirrored[0][0] = -1.0
+    rejected(paper_document(keys=[mirrored] + keys[1:]), r"keys\[0\] is not a rigid transform.*determinant",
+             tmp_path)
+    text = EXAMPLE.read_text().replace("[1.0, 0.0, 0.0, 4.0]", "[1.0, 0.0, 0.0, 1e400]")
+    rejected(text, r"keys\[0\]\[0\]\[3\] must be finite, got inf", tmp_path)
+    text = EXAMPLE.read_text().replace("[1.0, 0.0, 0.0, 4.0]", "[1.0, 0.0, 0.0, " + "9" * 400 + "]")
+    rejected(text, r"keys\[0\]\[0\]\[3\] must be finite", tmp_path)
+
+
+def test_missing_and_unknown_fields(tmp_path):
+    document = paper_document()
+    del document["times"]
+    rejected(document, r"missing field\(s\) \['times'\]", tmp_path)
+    rejected(paper_document(period=2.0), r"unknown field\(s\) \['period'\]", tmp_path)
+
+
+def test_closed_loops(tmp_path):
+    path = tmp_path / "closed.json"
+    path.write_text(json.dumps(paper_document(closed=True)))
+    if "closed" in inspect.signature(glinterp.Interpolator).parameters:
+        assert load(path).closed is True
+    else:
+        with pytest.raises(glinterp.GlinterpError,
+                           match=r"closed is true, but closed loops are not supported by this version"):
+            load(path)
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(glinterp.GlinterpError, match=r"path: cannot read '.*nowhere\.json': No such file"):
+        load(tmp_path / "nowhere.json")
+    (tmp_path / "latin1.json").write_bytes(b'{"method": "caf\xe9"}')
+    with pytest.raises(glinterp.GlinterpError, match=r"latin1\.json: not UTF-8 text"):
+        load(tmp_path / "latin1.json")
+    with pytest.raises(TypeError, match=r"path must be a str or os\.PathLike, got int"):
+        load(5)
+    with pytest.raises(TypeError, match=r"text must be a str, got bytes"):
+        loads(b"{}")
+
+
+def test_save_errors_and_atomicity(tmp_path, monkeypatch):
+    paper = glinterp.paper_interpolator()
+    with pytest.raises(TypeError, match=r"interp must be a glinterp\.Interpolator, got dict"):
+        save({}, tmp_path / "x.json")
+    with pytest.raises(glinterp.GlinterpError, match=r"path: cannot write .*folder '.*missing' does not exist"):
+        save(paper, tmp_path / "missing" / "x.json")
+    target = tmp_path / "keys.json"
+    target.write_text("old")
+
+    def refuse(source, destination):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", refuse)
+    with pytest.raises(glinterp.GlinterpError, match=r"path: cannot write .*No space left on device"):
+        save(paper, target)
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["keys.json"]
