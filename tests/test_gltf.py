@@ -123,6 +123,9 @@ def test_validator_finds_no_issue(validator_reports, exported, name):
     assert info["version"] == "2.0"
     assert info["animationCount"] == 1
     assert info["hasDefaultScene"] and info["materialCount"] >= 2
+    # One buffer, inside the file: the GLB's binary chunk, or a base64 data URI.
+    storage = {".glb": "glb", ".gltf": "data-uri"}[Path(name).suffix]
+    assert [r["storage"] for r in info["resources"]] == [storage]
 
 
 def test_validator_catches_a_broken_file(exported, tmp_path):
