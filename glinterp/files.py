@@ -15,7 +15,8 @@ from .errors import GlinterpError
 __all__ = ["output_path", "write_atomically"]
 
 
-def output_path(file, name, suffixes=None):
+def output_path(file: "str | os.PathLike", name: str,
+                suffixes: "tuple[str, ...] | None" = None) -> pathlib.Path:
     """``file`` as a :class:`pathlib.Path` to write, checked before any work is done.
 
     Parameters
@@ -59,7 +60,7 @@ def output_path(file, name, suffixes=None):
     return path
 
 
-def write_atomically(path, data, name="file"):
+def write_atomically(path: pathlib.Path, data: bytes, name: str = "file") -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
 
     The new file gets the permissions a plain ``open(path, "wb")`` would give

@@ -47,8 +47,11 @@ the geodesic inside a segment, where the error is 0). Where the velocity jumps
 player reproduces the poses to float32 precision.
 """
 
+import base64
 import math
 import numbers
+import os
+import pathlib
 
 import numpy as np
 
@@ -80,8 +83,9 @@ _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 _TRIANGLES, _LINE_STRIP = 4, 3
 
 
-def export_gltf(file, *interpolators, fps=60, duration=None, keys=True, polyline=True,
-                cube_size=None):
+def export_gltf(file: "str | os.PathLike", *interpolators: Interpolator, fps: float = 60,
+                duration: "float | None" = None, keys: bool = True, polyline: bool = True,
+                cube_size: "float | None" = None) -> pathlib.Path:
     """Write the interpolators' motion as an animated glTF 2.0 scene.
 
     Parameters
@@ -321,8 +325,6 @@ class _SceneBuilder:
 
     def encode(self, *, binary):
         """The whole file: GLB bytes, or glTF JSON with the buffer as a base64 data URI."""
-        import base64
-
         blob = bytes(self._blob)
         if binary:
             self._doc.buffers = [self._g.Buffer(byteLength=len(blob))]

@@ -48,7 +48,7 @@ FIELDS = ("format", "version", "method", "tension", "W", "interpolate_inverse", 
           "keys", "times", "from_look_at")
 
 
-def dumps(interp):
+def dumps(interp: Interpolator) -> str:
     """The keyframe-file text of ``interp`` (see the module docstring for the schema).
 
     Parameters
@@ -92,7 +92,7 @@ def dumps(interp):
     return re.sub(r"\[\s+([^\[\]]*?)\s+\]", lambda m: "[" + " ".join(m.group(1).split()) + "]", text) + "\n"
 
 
-def save(interp, path):
+def save(interp: Interpolator, path: "str | os.PathLike") -> pathlib.Path:
     """Write ``interp``'s keys and settings to the keyframe file ``path`` (atomically).
 
     Parameters
@@ -127,7 +127,7 @@ def save(interp, path):
     return target
 
 
-def load(path):
+def load(path: "str | os.PathLike") -> Interpolator:
     """Read a keyframe file: a new :class:`~glinterp.Interpolator`.
 
     Parameters
@@ -171,7 +171,7 @@ def load(path):
     return loads(text, source=str(path))
 
 
-def loads(text, *, source="<string>"):
+def loads(text: str, *, source: str = "<string>") -> Interpolator:
     """Parse keyframe-file text (see :func:`load`); ``source`` names it in errors.
 
     Examples

@@ -13,7 +13,7 @@ from .errors import GlinterpError
 __all__ = ["rotation_to_quaternion", "continuous_quaternions"]
 
 
-def rotation_to_quaternion(R):
+def rotation_to_quaternion(R: "np.typing.ArrayLike") -> np.ndarray:
     """The unit quaternion ``(x, y, z, w)`` of each rotation matrix, by Shepperd's method.
 
     With ``S = 4 q q^T`` written in terms of ``R`` (``S_ww = 1 + tr R``,
@@ -68,7 +68,7 @@ def rotation_to_quaternion(R):
     return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
 
 
-def continuous_quaternions(q):
+def continuous_quaternions(q: "np.typing.ArrayLike") -> np.ndarray:
     """Flip signs along a sequence so that consecutive quaternions have ``q_k . q_{k-1} >= 0``.
 
     ``q`` and ``-q`` are the same rotation, but a player interpolating between
