@@ -1,0 +1,246 @@
+"""Time derivatives of every curve representation glinterp builds, in closed form.
+
+Each function takes the data a curve already holds and returns a *jet*: a list
+``[X(t), X'(t), X''(t), ...]`` of ``order + 1`` arrays.
+
+* :func:`ppoly_jet`: piecewise cubics in scipy's ``PPoly`` layout
+  (natural and cardinal splines), ``c[i, s, e]`` multiplying
+  ``(t - x[s])^(3 - i)`` on segment ``s``; derivatives of the power basis.
+* :func:`bezier_jet`: one Bernstein polynomial of degree ``n = K - 1`` on
+  ``[t0, t1]``; its derivative is the Bernstein polynomial of degree ``n - 1``
+  of the differences ``n (P_{j+1} - P_j) / (t1 - t0)`` (the hodograph; Farin,
+  *Curves and Surfaces for CAGD*, 5th ed., section 5.3).
+* :func:`geodesic_jet`: the per-segment table ``R(u) = R_k + sin(u theta) R_k
+  A + (1 - cos(u theta)) R_k A^2``, ``u = (t - t_k) / h``: the basis
+  ``[1, sin(u theta), 1 - cos(u theta), u]`` differentiates in closed form
+  (the body angular velocity is the constant ``theta a / h``).
+* :func:`projected_jet`: an ambient jet of 3x4 entries projected onto SE(3)
+  under the metric ``W`` (:mod:`glinterp.polar_derivatives`); the translation
+  is the ambient one.
+
+Segment convention (as ``PPoly``): parameter ``t`` belongs to the segment
+``s`` with ``x[s] <= t < x[s + 1]``, so at a key time the derivative is that of
+the segment that starts there, and at the last time that of the last segment;
+``t`` outside the breaks extrapolates the end segments.
+"""
+
+import math
+
+import numpy as np
+from scipy.interpolate import PPoly
+from scipy.stats import binom
+
+from .errors import GlinterpError
+from .polar_derivatives import MAX_ORDER, rotation_jet_flat
+from .projection import project_so3
+
+__all__ = ["ppoly_jet", "bezier_jet", "bezier_derivative_controls", "geodesic_jet",
+           "projected_jet", "MAX_ORDER"]
+
+
+def _check_order(order):
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)):
+        raise TypeError(f"order must be an int, got {type(order).__name__} {order!r}")
+    if not 0 <= order <= MAX_ORDER:
+        raise GlinterpError(f"order must be 0, 1, 2 or 3, got {order}")
+    return int(order)
+
+
+def ppoly_jet(breaks, c, t, order):
+    """Values and derivatives of a piecewise polynomial in ``PPoly`` layout.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+        Increasing segment bounds (``PPoly.x``).
+    c : ndarray, shape (k, S, D)
+        ``c[i, s, e]`` multiplies ``(t - breaks[s])^(k - 1 - i)`` (``PPoly.c``;
+        ``k = 4`` for the cubic splines).
+    t : ndarray, shape (n,)
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, D)
+        ``[X, X', ..., X^(order)]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.curve_derivatives import ppoly_jet
+    >>> c = np.array([1.0, 0.0, 0.0, 0.0])[:, None, None]     # t^3 on [0, 1]
+    >>> [float(x[0, 0]) for x in ppoly_jet(np.array([0.0, 1.0]), c, np.array([0.5]), 3)]
+    [0.125, 0.75, 3.0, 6.0]
+    """
+    order = _check_order(order)
+    spline = PPoly.construct_fast(c, breaks)
+    return [spline(t, nu) for nu in range(order + 1)]
+
+
+def bezier_derivative_controls(control, t0, t1, order):
+    """Control points of the Bezier curve and of its first ``order`` derivatives.
+
+    Parameters
+    ----------
+    control : ndarray, shape (K, D)
+        Control points ``P_0 .. P_n`` (``n = K - 1``).
+    t0, t1 : float
+        The parameter range, ``t0 < t1``.
+    order : int
+
+    Returns
+    -------
+    list of ndarray
+        Entry ``k`` has shape (max(K - k, 1), D): the derivative of order ``k``
+        is the Bernstein polynomial of degree ``n - k`` with these controls,
+        ``P^(k)_j = (n - k + 1) / (t1 - t0) * (P^(k-1)_{j+1} - P^(k-1)_j)``
+        (a single zero row once ``k > n``).
+    """
+    order = _check_order(order)
+    controls = [np.asarray(control, dtype=np.float64)]
+    span = t1 - t0
+    for _ in range(order):
+        P = controls[-1]
+        degree = len(P) - 1
+        if degree == 0:
+            controls.append(np.zeros_like(P))
+        else:
+            controls.append((degree / span) * np.diff(P, axis=0))
+    return controls
+
+
+def bezier_jet(control, t0, t1, t, order):
+    """Values and derivatives of the Bezier curve with controls ``control`` on [t0, t1].
+
+    Parameters
+    ----------
+    control : ndarray, shape (K, D)
+    t0, t1 : float
+    t : ndarray, shape (n,)
+        Clipped to [t0, t1], as the curve itself clamps.
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, D)
+
+    Notes
+    -----
+    The Bernstein weights ``C(m, j) s^j (1 - s)^(m - j)`` are binomial
+    probabilities, computed by ``scipy.stats.binom.pmf`` without overflow for
+    any degree.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.curve_derivatives import bezier_jet
+    >>> P = np.array([[0.0], [0.0], [1.0]])        # s^2 on [0, 2], s = t / 2
+    >>> [float(x[0, 0]) for x in bezier_jet(P, 0.0, 2.0, np.array([1.0]), 2)]
+    [0.25, 0.5, 0.5]
+    """
+    s = np.clip((np.asarray(t, dtype=np.float64) - t0) / (t1 - t0), 0.0, 1.0)
+    out = []
+    for P in bezier_derivative_controls(control, t0, t1, order):
+        degree = len(P) - 1
+        weights = binom.pmf(np.arange(degree + 1)[:, None], degree, s[None, :])
+        out.append(weights.T @ P)
+    return out
+
+
+def geodesic_jet(breaks, angles, table, t, order):
+    """Poses and derivatives of the piecewise SE(3) geodesic, shape (n, 4, 4) each.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+        The key times.
+    angles : ndarray, shape (S,)
+        ``theta_k = |log(R_k^T R_{k+1})|``.
+    table : ndarray, shape (S, 12, 4)
+        Rows 0..8 the rotation entries (row-major), 9..11 the translation, each
+        a combination of the basis ``[1, sin(u theta), 1 - cos(u theta), u]``.
+    t : ndarray, shape (n,)
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        ``[M, M', ...]``; bottom row ``[0, 0, 0, 1]`` for ``M``, zero for the
+        derivatives.
+
+    Notes
+    -----
+    With ``phi = u theta`` and ``r = theta / h``: ``d/dt [sin phi, 1 - cos
+    phi] = r [cos phi, sin phi]``, ``d/dt u = 1 / h``, so derivative ``k`` of
+    the basis is ``[0, r^k sin(phi + k pi/2), -r^k cos(phi + k pi/2), u_k]``
+    with ``u_1 = 1/h`` and ``u_k = 0`` beyond.
+    """
+    order = _check_order(order)
+    t = np.asarray(t, dtype=np.float64)
+    k = np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, len(angles) - 1)
+    h = breaks[k + 1] - breaks[k]
+    u = (t - breaks[k]) / h
+    phi = u * angles[k]
+    rate = angles[k] / h
+    rows = table[k]                                      # (n, 12, 4)
+    out = []
+    for nu in range(order + 1):
+        basis = np.zeros((t.size, 4))
+        if nu == 0:
+            basis[:, 0] = 1.0
+            basis[:, 1] = np.sin(phi)
+            basis[:, 2] = 2.0 * np.sin(0.5 * phi) ** 2   # 1 - cos, no cancellation
+            basis[:, 3] = u
+        else:
+            shifted = phi + nu * (0.5 * math.pi)
+            basis[:, 1] = rate ** nu * np.sin(shifted)
+            basis[:, 2] = -rate ** nu * np.cos(shifted)
+            if nu == 1:
+                basis[:, 3] = 1.0 / h
+        values = np.einsum("nrb,nb->nr", rows, basis)
+        M = np.zeros((t.size, 4, 4))
+        M[:, :3, :3] = values[:, :9].reshape(-1, 3, 3)
+        M[:, :3, 3] = values[:, 9:]
+        if nu == 0:
+            M[:, 3, 3] = 1.0
+        out.append(M)
+    return out
+
+
+def projected_jet(entries, W, *, Q=None):
+    """Project an ambient jet of 3x4 entries onto SE(3), derivatives included.
+
+    Parameters
+    ----------
+    entries : list of ndarray, each shape (n, 12)
+        ``[E, E', ...]``: the 3x4 upper block, row-major, of the ambient curve
+        (as :func:`ppoly_jet` and :func:`bezier_jet` return).
+    W : ndarray, shape (3, 3)
+        The projection metric (symmetric positive definite, validated).
+    Q : ndarray, shape (n, 3, 3), optional
+        The projected rotations if already known (the fast Newton path).
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        ``[M, M', ...]`` with ``M = [[Q, p], [0, 1]]``, ``Q`` the closest
+        rotation of ``A W`` (``A`` the 3x3 block) and ``p`` the translation;
+        the rotation derivatives from :func:`~glinterp.polar_derivatives.projection_jet`.
+    """
+    blocks = [e.reshape(-1, 3, 4) for e in entries]
+    B = [b[:, :, :3] @ W for b in blocks]
+    if Q is None:
+        Q = project_so3(B[0])
+    rotations = rotation_jet_flat(Q, B)
+    out = []
+    for nu, (R, b) in enumerate(zip(rotations, blocks)):
+        M = np.zeros((len(R), 4, 4))
+        M[:, :3, :3] = R
+        M[:, :3, 3] = b[:, :, 3]
+        if nu == 0:
+            M[:, 3, 3] = 1.0
+        out.append(M)
+    return out

@@ -1,0 +1,297 @@
+"""Kinematics of a rigid motion ``M(t)``: angular and linear velocity and acceleration,
+the inverse motion, and the paper's cost functionals (section 8, (13) and (14)).
+
+Frames. With ``M = [[R, p], [0, 1]]``:
+
+* ``frame="world"``: ``omega = vee(R' R^T)`` (the spatial angular velocity);
+* ``frame="body"``: ``omega = vee(R^T R')``, the paper's left-invariant field (9).
+
+In both frames the linear part is ``v = dp/dt``, the velocity of the
+translation column in world coordinates. Since ``R' = R hat(omega_body)``,
+``omega_world = R omega_body`` and ``d omega_world/dt = R d omega_body/dt`` (the
+term ``R hat(omega) omega`` vanishes): the two frames' angular accelerations
+have equal norms. Their second derivatives differ
+(``d2 omega_world/dt2 = R (d2 omega_body/dt2 + omega_body x d omega_body/dt)``),
+so the jerk cost names its frame.
+"""
+
+from typing import Callable, NamedTuple, Sequence
+
+import numpy as np
+
+from .errors import GlinterpError
+
+__all__ = ["angular_jet", "inverse_jet", "Cost", "cost", "COST_KINDS", "FRAMES"]
+
+FRAMES = ("world", "body")
+
+#: Cost kind -> the derivative order it integrates.
+COST_KINDS = {"distance": 1, "acceleration": 2, "jerk": 3}
+
+
+def _check_frame(frame):
+    if not isinstance(frame, str):
+        raise TypeError(f"frame must be a str, 'world' or 'body', got {type(frame).__name__} {frame!r}")
+    if frame not in FRAMES:
+        raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
+    return frame
+
+
+def _vee_skew_part(X):
+    """``vee((X - X^T) / 2)`` of (n, 3, 3), shape (n, 3)."""
+    return 0.5 * np.stack([X[:, 2, 1] - X[:, 1, 2], X[:, 0, 2] - X[:, 2, 0],
+                           X[:, 1, 0] - X[:, 0, 1]], axis=-1)
+
+
+def angular_jet(jet, *, frame="world"):
+    """Angular and linear velocity (and higher derivatives) of a pose jet.
+
+    Parameters
+    ----------
+    jet : sequence of ndarray, each shape (n, 4, 4)
+        ``[M, M', M'', M''']`` (two to four entries): a rigid motion and its
+        time derivatives, as a curve's ``derivatives(t, order)`` returns.
+    frame : {"world", "body"}
+        See the module docstring.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 6)
+        Entry ``k - 1`` is ``[omega^(k-1), p^(k)]``, for ``k = 1 .. len(jet) - 1``:
+        ``[omega, v]``, ``[d omega/dt, d2p/dt2]``, ``[d2 omega/dt2, d3p/dt3]``.
+
+    Notes
+    -----
+    World: ``omega = vee(R' R^T)``, ``omega' = vee(R'' R^T)`` (``R' R'^T`` is
+    symmetric), ``omega'' = vee(R''' R^T + R'' R'^T)``. Body: ``omega =
+    vee(R^T R')``, ``omega' = vee(R^T R'')``, ``omega'' = vee(R^T R''' + R'^T
+    R'')``. ``vee`` is taken of the skew part, so rounding in ``R`` does not
+    leak a symmetric part into the result.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.motion import angular_jet
+    >>> M, dM = np.eye(4)[None], np.zeros((1, 4, 4))
+    >>> dM[0, 1, 0], dM[0, 0, 1], dM[0, 0, 3] = 2.0, -2.0, 5.0   # turn about z, move along x
+    >>> angular_jet([M, dM])[0].tolist()
+    [[0.0, 0.0, 2.0, 5.0, 0.0, 0.0]]
+    """
+    _check_frame(frame)
+    if not 2 <= len(jet) <= 4:
+        raise GlinterpError(f"jet must hold 2 to 4 arrays [M, M', ...], got {len(jet)}")
+    R = [np.asarray(m)[:, :3, :3] for m in jet]
+    p = [np.asarray(m)[:, :3, 3] for m in jet]
+    if frame == "world":
+        Rt = np.swapaxes(R[0], -1, -2)
+        products = [R[1] @ Rt]
+        if len(jet) > 2:
+            products.append(R[2] @ Rt)
+        if len(jet) > 3:
+            products.append(R[3] @ Rt + R[2] @ np.swapaxes(R[1], -1, -2))
+    else:
+        Rt = np.swapaxes(R[0], -1, -2)
+        products = [Rt @ R[1]]
+        if len(jet) > 2:
+            products.append(Rt @ R[2])
+        if len(jet) > 3:
+            products.append(Rt @ R[3] + np.swapaxes(R[1], -1, -2) @ R[2])
+    return [np.concatenate([_vee_skew_part(X), v], axis=-1) for X, v in zip(products, p[1:])]
+
+
+def inverse_jet(jet):
+    """The jet of ``M(t)^{-1}`` from the jet of ``M(t)`` (for ``interpolate_inverse``).
+
+    Parameters
+    ----------
+    jet : sequence of ndarray, each shape (n, 4, 4)
+        ``[N, N', ...]`` (one to four entries), ``N`` rigid.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        ``[M, M', ...]`` with ``M = N^{-1}``, ``X_k = N^(k)``:
+        ``M' = -M X_1 M``, ``M'' = 2 M X_1 M X_1 M - M X_2 M``,
+        ``M''' = -6 (M X_1)^3 M + 3 M X_2 M X_1 M + 3 M X_1 M X_2 M - M X_3 M``
+        (differentiating ``M N = I``). ``M`` itself is the rigid inverse
+        ``[[R^T, -R^T p], [0, 1]]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.motion import inverse_jet
+    >>> N, dN = np.eye(4)[None], np.zeros((1, 4, 4))
+    >>> dN[0, 0, 3] = 1.0                    # moving along x at unit speed
+    >>> float(inverse_jet([N, dN])[1][0, 0, 3])
+    -1.0
+    """
+    N = np.asarray(jet[0])
+    Rt = np.swapaxes(N[:, :3, :3], -1, -2)
+    M = np.zeros(N.shape)
+    M[:, :3, :3] = Rt
+    M[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, N[:, :3, 3])
+    M[:, 3, 3] = 1.0
+    out = [M]
+    X = [None] + [np.asarray(x) for x in jet[1:]]
+    if len(jet) > 1:
+        MX1 = M @ X[1]
+        out.append(-(MX1 @ M))
+    if len(jet) > 2:
+        MX2 = M @ X[2]
+        MX1M = MX1 @ M
+        out.append(2.0 * (MX1 @ MX1M) - MX2 @ M)
+    if len(jet) > 3:
+        MX2M = MX2 @ M
+        out.append(-6.0 * (MX1 @ (MX1 @ MX1M)) + 3.0 * (MX2 @ MX1M) + 3.0 * (MX1 @ MX2M)
+                   - (M @ X[3]) @ M)
+    return out
+
+
+class Cost(NamedTuple):
+    """A cost functional split into its rotation and translation parts."""
+
+    rotation: float
+    translation: float
+
+    @property
+    def total(self) -> float:
+        """``rotation + translation`` (the paper's metric with unit weights)."""
+        return self.rotation + self.translation
+
+
+# Gauss-Legendre nodes per subinterval: exact for polynomials of degree 19.
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(10)
+_MAX_LEVELS = 40
+_RTOL = 1e-11
+
+
+def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceleration",
+         frame: str = "body") -> Cost:
+    """The cost functional of a rigid motion, by adaptive Gauss-Legendre quadrature.
+
+    Parameters
+    ----------
+    derivatives : callable
+        ``derivatives(t, order)`` -> list of ``order + 1`` arrays (n, 4, 4),
+        ``[M, M', ...]`` at the parameters ``t`` (n,): the SE(3) curve
+        protocol. Only called at points strictly inside the segments.
+    breaks : sequence of float, shape (S + 1,)
+        Increasing segment bounds: where the motion may be non-smooth (key
+        times). The integral runs over ``[breaks[0], breaks[-1]]``.
+    kind : {"acceleration", "distance", "jerk"}
+        ``"distance"`` (paper (13)): ``int |omega| dt`` and ``int |dp/dt| dt``;
+        ``"acceleration"`` (paper (14)): ``int |d omega/dt|^2 dt`` and
+        ``int |d2p/dt2|^2 dt``; ``"jerk"``: ``int |d2 omega/dt2|^2 dt`` and
+        ``int |d3p/dt3|^2 dt`` (needs third derivatives from ``derivatives``).
+    frame : {"body", "world"}
+        Frame of ``omega`` for the jerk (the other kinds are the same in both
+        frames). Default the body frame, the paper's left-invariant field.
+
+    Returns
+    -------
+    Cost
+        ``Cost(rotation, translation)``; ``.total`` is their sum. Rotations
+        are measured in the bi-invariant metric (``|omega|``, i.e. W = I),
+        whatever metric a projection used to build the curve.
+
+    Raises
+    ------
+    GlinterpError
+        On an unknown ``kind``, fewer than two breaks, or if the quadrature
+        does not converge (the motion passes through a point where its
+        derivative is unbounded, e.g. the singular set of a projection).
+
+    Notes
+    -----
+    Each segment is integrated with 10-point Gauss-Legendre on itself and on
+    its two halves; where the two disagree by more than ``1e-11`` of the
+    running total (pro rata of the subinterval's length), the halves are
+    subdivided again, all subintervals of a level in one vectorized call. A
+    curve with velocity jumps at the keys (geodesic, cardinal with
+    discontinuous second derivatives) is integrated inside its segments only:
+    the geodesic's true acceleration cost, with its velocity jumps, is
+    infinite, and this returns the sum over segments.
+
+    Examples
+    --------
+    A turn ``R(t) = exp(a t^2 e_z)``: ``omega = 2 a t``, so ``int_0^1 |omega'|^2
+    = 4 a^2``.
+
+    >>> import numpy as np
+    >>> from glinterp.motion import cost
+    >>> from glinterp import hat, so3_exp
+    >>> E = hat([0.0, 0.0, 1.0])
+    >>> def turn(t, order, a=1.5):
+    ...     M = np.zeros((t.size, 4, 4)); M[:, 3, 3] = 1.0
+    ...     M[:, :3, :3] = so3_exp(np.outer(a * t * t, [0.0, 0.0, 1.0]))
+    ...     dM, ddM = np.zeros_like(M), np.zeros_like(M)
+    ...     dM[:, :3, :3] = M[:, :3, :3] @ E * (2 * a * t)[:, None, None]
+    ...     ddM[:, :3, :3] = M[:, :3, :3] @ (2 * a * E + (2 * a * t)[:, None, None] ** 2 * E @ E)
+    ...     return [M, dM, ddM][: order + 1]
+    >>> round(cost(turn, [0.0, 1.0]).rotation, 12)
+    9.0
+    """
+    if not isinstance(kind, str):
+        raise TypeError(f"kind must be a str, got {type(kind).__name__} {kind!r}")
+    if kind not in COST_KINDS:
+        raise GlinterpError(f"kind must be one of {', '.join(map(repr, COST_KINDS))}, got {kind!r}")
+    _check_frame(frame)
+    breaks = np.asarray(breaks, dtype=np.float64)
+    if breaks.ndim != 1 or breaks.size < 2 or not np.all(np.diff(breaks) > 0):
+        raise GlinterpError(f"breaks must be at least 2 strictly increasing times, got {breaks!r}")
+    order = COST_KINDS[kind]
+
+    def integrand(t):
+        rates = angular_jet(derivatives(t, order), frame=frame)[order - 1]
+        if kind == "distance":
+            return np.linalg.norm(rates[:, :3], axis=-1), np.linalg.norm(rates[:, 3:], axis=-1)
+        return np.einsum("ni,ni->n", rates[:, :3], rates[:, :3]), \
+            np.einsum("ni,ni->n", rates[:, 3:], rates[:, 3:])
+
+    return Cost(*_adaptive_quadrature(integrand, breaks))
+
+
+def _gauss_legendre(integrand, a, b):
+    """10-point rule on each [a_i, b_i] and on both halves: (coarse (2, m), fine (2, m))."""
+    mid = 0.5 * (a + b)
+    lo = np.concatenate([a, a, mid])
+    hi = np.concatenate([b, mid, b])
+    half = 0.5 * (hi - lo)
+    t = ((lo + hi) * 0.5)[:, None] + half[:, None] * _GL_NODES[None, :]
+    values = np.stack(integrand(t.reshape(-1)))                       # (2, 3m * 10)
+    sums = values.reshape(2, -1, _GL_NODES.size) @ _GL_WEIGHTS * half  # (2, 3m)
+    m = a.size
+    return sums[:, :m], sums[:, m:2 * m] + sums[:, 2 * m:]
+
+
+def _adaptive_quadrature(integrand, breaks):
+    """Integrals of the two components of ``integrand`` over [breaks[0], breaks[-1]]."""
+    span = breaks[-1] - breaks[0]
+    a, b = breaks[:-1], breaks[1:]
+    accepted = np.zeros(2)
+    reference = None
+    for _ in range(_MAX_LEVELS):
+        coarse, fine = _gauss_legendre(integrand, a, b)
+        if not np.all(np.isfinite(fine)):
+            break
+        if reference is None:
+            reference = np.abs(fine).sum(axis=1)
+        # Tolerance per component, pro rata of length; a floor relative to the
+        # other component keeps an identically-zero part from demanding
+        # digits below rounding.
+        floor = 1e-15 * reference.sum()
+        allowed = (_RTOL * reference + floor)[:, None] * ((b - a) / span)[None, :]
+        done = np.all(np.abs(fine - coarse) <= allowed, axis=0)
+        accepted += fine[:, done].sum(axis=1)
+        if done.all():
+            return float(accepted[0]), float(accepted[1])
+        a, b = a[~done], b[~done]
+        mid = 0.5 * (a + b)
+        a, b = np.concatenate([a, mid]), np.concatenate([mid, b])
+        order = np.argsort(a)
+        a, b = a[order], b[order]
+    where = 0.5 * (a[0] + b[0]) if a.size else breaks[0]
+    raise GlinterpError(
+        "the cost integral does not converge: the motion's derivatives are unbounded near "
+        f"t = {where:.9g} (a projected curve passing through its singular set); "
+        "add a key there or use another method")
