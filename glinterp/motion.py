@@ -161,8 +161,10 @@ class Cost(NamedTuple):
 
 # Gauss-Legendre nodes per subinterval: exact for polynomials of degree 19.
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(10)
-_MAX_LEVELS = 40
+_MAX_LEVELS = 60
+_MAX_INTERVALS = 1 << 14
 _RTOL = 1e-11
+_FLOOR = 1e-13
 
 
 def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceleration",
@@ -205,8 +207,14 @@ def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceler
     -----
     Each segment is integrated with 10-point Gauss-Legendre on itself and on
     its two halves; where the two disagree by more than ``1e-11`` of the
-    running total (pro rata of the subinterval's length), the halves are
-    subdivided again, all subintervals of a level in one vectorized call. A
+    finer sum (the integrands are non-negative, so this bounds the relative
+    error of the total), the halves are subdivided again, all subintervals of a level in one vectorized
+    call. The error estimate of the accepted (finer) sums is far below that
+    (measured against ``scipy.integrate.quad`` in the tests: < 1e-9 relative).
+    A part whose integral is zero up to rounding (a geodesic's acceleration)
+    is accepted at ``1e-13`` of the integral of ``|M^(k)|_F^p`` (``k`` the
+    order, ``p`` the power of the kind), the level at which rounding in the
+    derivatives themselves dominates. A
     curve with velocity jumps at the keys (geodesic, cardinal with
     discontinuous second derivatives) is integrated inside its segments only:
     the geodesic's true acceleration cost, with its velocity jumps, is
@@ -242,47 +250,57 @@ def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceler
     order = COST_KINDS[kind]
 
     def integrand(t):
-        rates = angular_jet(derivatives(t, order), frame=frame)[order - 1]
+        jet = derivatives(t, order)
+        rates = angular_jet(jet, frame=frame)[order - 1]
+        # The size of the derivative itself, whose rounding (~1e-16 of it) is the
+        # noise floor of the integrand: the tolerance never asks for less.
+        size = np.einsum("nij,nij->n", jet[order], jet[order])
         if kind == "distance":
-            return np.linalg.norm(rates[:, :3], axis=-1), np.linalg.norm(rates[:, 3:], axis=-1)
-        return np.einsum("ni,ni->n", rates[:, :3], rates[:, :3]), \
-            np.einsum("ni,ni->n", rates[:, 3:], rates[:, 3:])
+            return (np.linalg.norm(rates[:, :3], axis=-1), np.linalg.norm(rates[:, 3:], axis=-1),
+                    np.sqrt(size))
+        return (np.einsum("ni,ni->n", rates[:, :3], rates[:, :3]),
+                np.einsum("ni,ni->n", rates[:, 3:], rates[:, 3:]), size)
 
     return Cost(*_adaptive_quadrature(integrand, breaks))
 
 
 def _gauss_legendre(integrand, a, b):
-    """10-point rule on each [a_i, b_i] and on both halves: (coarse (2, m), fine (2, m))."""
+    """10-point rule on each [a_i, b_i] and on both halves: (coarse (3, m), fine (3, m))."""
     mid = 0.5 * (a + b)
     lo = np.concatenate([a, a, mid])
     hi = np.concatenate([b, mid, b])
     half = 0.5 * (hi - lo)
     t = ((lo + hi) * 0.5)[:, None] + half[:, None] * _GL_NODES[None, :]
-    values = np.stack(integrand(t.reshape(-1)))                       # (2, 3m * 10)
-    sums = values.reshape(2, -1, _GL_NODES.size) @ _GL_WEIGHTS * half  # (2, 3m)
+    values = np.stack(integrand(t.reshape(-1)))                       # (3, 3m * 10)
+    sums = values.reshape(3, -1, _GL_NODES.size) @ _GL_WEIGHTS * half  # (3, 3m)
     m = a.size
     return sums[:, :m], sums[:, m:2 * m] + sums[:, 2 * m:]
 
 
 def _adaptive_quadrature(integrand, breaks):
-    """Integrals of the two components of ``integrand`` over [breaks[0], breaks[-1]]."""
+    """Integrals of the first two components of ``integrand`` over [breaks[0], breaks[-1]].
+
+    The third component is the size of the derivative the integrand is made
+    of; ``_FLOOR`` times its integral is an absolute tolerance below which the
+    integrand's own rounding makes more subdivision pointless.
+    """
     span = breaks[-1] - breaks[0]
     a, b = breaks[:-1], breaks[1:]
     accepted = np.zeros(2)
-    reference = None
+    floor = None
     for _ in range(_MAX_LEVELS):
+        if a.size > _MAX_INTERVALS:
+            break
         coarse, fine = _gauss_legendre(integrand, a, b)
         if not np.all(np.isfinite(fine)):
             break
-        if reference is None:
-            reference = np.abs(fine).sum(axis=1)
-        # Tolerance per component, pro rata of length; a floor relative to the
-        # other component keeps an identically-zero part from demanding
-        # digits below rounding.
-        floor = 1e-15 * reference.sum()
-        allowed = (_RTOL * reference + floor)[:, None] * ((b - a) / span)[None, :]
-        done = np.all(np.abs(fine - coarse) <= allowed, axis=0)
-        accepted += fine[:, done].sum(axis=1)
+        if floor is None:
+            floor = _FLOOR * np.abs(fine[2]).sum()
+        # The integrands are non-negative, so a relative error of _RTOL on every
+        # accepted piece is at most _RTOL of the total.
+        allowed = _RTOL * np.abs(fine[:2]) + floor * ((b - a) / span)[None, :]
+        done = np.all(np.abs(fine[:2] - coarse[:2]) <= allowed, axis=0)
+        accepted += fine[:2, done].sum(axis=1)
         if done.all():
             return float(accepted[0]), float(accepted[1])
         a, b = a[~done], b[~done]
