@@ -30,12 +30,13 @@ import numpy as np
 from scipy.interpolate import PPoly
 from scipy.stats import binom
 
+from ._polar import CHUNK, rotation_factor_soa
 from .errors import GlinterpError
-from .polar_derivatives import MAX_ORDER, rotation_jet_flat
+from .polar_derivatives import MAX_ORDER, rotation_jet_flat, rotation_jet_soa
 from .projection import project_so3
 
 __all__ = ["ppoly_jet", "bezier_jet", "bezier_derivative_controls", "geodesic_jet",
-           "projected_jet", "MAX_ORDER"]
+           "projected_jet", "ppoly_rate_table", "ppoly_rates", "MAX_ORDER"]
 
 
 def _check_order(order):
@@ -243,4 +244,132 @@ def projected_jet(entries, W, *, Q=None):
         if nu == 0:
             M[:, 3, 3] = 1.0
         out.append(M)
+    return out
+
+
+# --------------------------------------------------------------------------
+# The fused fast path for the piecewise-cubic projected curves: velocities and
+# accelerations straight from the spline table, chunk by chunk, in
+# structure-of-arrays layout (one row per matrix entry), with the projection
+# computed by the same Newton kernel as order-0 sampling.
+
+_RUN_MIN = 128      # samples per segment run above which per-segment BLAS beats a gather
+
+
+def ppoly_rate_table(c, W):
+    """The per-segment table of :func:`ppoly_rates`: (S, 12, k) from ``PPoly.c`` (k, S, 12).
+
+    Rows 0..8 are the rotation block times ``W`` (row-major), rows 9..11 the
+    translation; column ``i`` multiplies ``(t - x_s)^(k - 1 - i)``. Build it
+    once per curve.
+    """
+    blocks = np.transpose(c, (1, 0, 2)).reshape(c.shape[1], c.shape[0], 3, 4)     # (S, k, 3, 4)
+    table = np.empty((c.shape[1], 12, c.shape[0]))
+    table[:, :9] = np.transpose(blocks[..., :3] @ W, (0, 2, 3, 1)).reshape(c.shape[1], 9, c.shape[0])
+    table[:, 9:] = np.transpose(blocks[..., 3], (0, 2, 1))
+    return np.ascontiguousarray(table)
+
+
+def _power_basis(dt, degree, nu):
+    """Derivative ``nu`` of ``[dt^degree, ..., dt, 1]``, shape (degree + 1, m)."""
+    out = np.zeros((degree + 1, dt.size))
+    for i in range(degree + 1 - nu):
+        power = degree - i
+        factor = math.factorial(power) / math.factorial(power - nu)
+        out[i] = factor * dt ** (power - nu) if power > nu else factor
+    return out
+
+
+def _rows(breaks, table, t, order):
+    """Entry rows (12, m) of derivatives 0..order at ``t``."""
+    S, _, width = table.shape
+    degree = width - 1
+    k = np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, S - 1)
+    dt = t - breaks[k]
+    bases = [_power_basis(dt, degree, nu) for nu in range(order + 1)]
+    cuts = np.flatnonzero(np.diff(k)) + 1
+    if np.all(k[cuts] > k[cuts - 1]) and (cuts.size + 1) * _RUN_MIN <= t.size:
+        out = [np.empty((12, t.size)) for _ in range(order + 1)]
+        edges = [0] + cuts.tolist() + [t.size]
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            segment = table[k[lo]]
+            for nu in range(order + 1):
+                np.matmul(segment, bases[nu][:, lo:hi], out=out[nu][:, lo:hi])
+        return out
+    gathered = np.transpose(table, (1, 2, 0))[:, :, k]                  # (12, width, m)
+    return [np.einsum("rbm,bm->rm", gathered, basis) for basis in bases]
+
+
+def ppoly_rates(breaks, table, t, order, *, frame="world", inverse=False):
+    """Angular and linear velocity (and acceleration) of a projected piecewise cubic.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+        The spline's breaks (``PPoly.x``).
+    table : ndarray, shape (S, 12, 4)
+        From :func:`ppoly_rate_table` (the spline's coefficients, ``W`` folded in).
+    t : ndarray, shape (n,)
+    order : {1, 2}
+    frame : {"world", "body"}
+        As :func:`glinterp.motion.angular_jet`.
+    inverse : bool
+        The rates of the inverse poses ``N(t)^{-1}`` (``interpolate_inverse``;
+        the spline then holds the inverted keys).
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 6)
+        ``[[omega, v]]`` for order 1, ``[[omega, v], [d omega/dt, d2p/dt2]]``
+        for order 2: equal to :func:`~glinterp.motion.angular_jet` (and
+        :func:`~glinterp.motion.inverse_jet`) of :func:`projected_jet`.
+
+    Notes
+    -----
+    With ``w_k`` the skew parts of the projection's Taylor coefficients
+    (:func:`~glinterp.polar_derivatives.rotation_jet_soa`): body ``omega =
+    w_1``, ``omega' = 2 w_2``; world: ``Q w_1``, ``2 Q w_2``. For the inverse
+    ``M = N^{-1}``: its world rates are minus ``N``'s body rates and its body
+    rates minus ``N``'s world rates (``vee(d(Q^T)/dt Q) = -vee(Q^T Q')``), and
+    its translation ``-Q^T p`` has derivatives
+    ``-sum_j C(k, j) j! P_j^T Q^T p^(k - j)``.
+    """
+    if order not in (1, 2):
+        raise GlinterpError(f"order must be 1 or 2 for ppoly_rates, got {order!r}")
+    t = np.asarray(t, dtype=np.float64)
+    out = [np.empty((t.size, 6)) for _ in range(order)]
+    E = np.empty((5, 3, CHUNK))
+    work = np.empty((2, 3, 3, CHUNK))
+    for start in range(0, t.size, CHUNK):
+        stop = min(start + CHUNK, t.size)
+        m = stop - start
+        rows = _rows(breaks, table, t[start:stop], order)
+        B = [r[:9].reshape(3, 3, m) for r in rows]
+        Em = E[:, :, :m]
+        Em[:3] = B[0]
+        ok, scale = rotation_factor_soa(Em, work[..., :m])
+        Q = Em[:3] * scale
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            Q[:, :, bad] = np.transpose(project_so3(np.transpose(B[0][:, :, bad], (2, 0, 1))), (1, 2, 0))
+        _, w, P = rotation_jet_soa(Q, B)
+        p = [r[9:] for r in rows]
+        for k in range(1, order + 1):
+            angular = float(math.factorial(k)) * w[k]           # body rate of N (order k - 1)
+            if inverse:
+                q = [np.einsum("jim,jm->im", Q, x) for x in p]  # Q^T p^(j)
+                linear = -q[k]
+                for j in range(1, k + 1):
+                    factor = math.comb(k, j) * math.factorial(j)
+                    linear -= factor * np.einsum("jim,jm->im", P[j], q[k - j])
+                if frame == "world":
+                    angular = -angular
+                else:
+                    angular = -np.einsum("ijm,jm->im", Q, angular)
+            else:
+                linear = p[k]
+                if frame == "world":
+                    angular = np.einsum("ijm,jm->im", Q, angular)
+            out[k - 1][start:stop, :3] = angular.T
+            out[k - 1][start:stop, 3:] = linear.T
     return out

@@ -43,10 +43,9 @@ import numpy as np
 
 from ._checks import as_float_array
 from .errors import GlinterpError
-from .lie import hat
 from .projection import project_so3
 
-__all__ = ["projection_jet", "MAX_ORDER"]
+__all__ = ["projection_jet", "rotation_jet_soa", "MAX_ORDER"]
 
 #: Highest derivative order :func:`projection_jet` computes (jerk needs 3).
 MAX_ORDER = 3
@@ -123,67 +122,120 @@ def rotation_jet_flat(Q, B):
     """The recursion on validated stacks: ``Q`` (n, 3, 3), ``B`` list of (n, 3, 3).
 
     ``B[0]`` is the matrix, ``B[k]`` its k-th derivative; returns
-    ``[Q, Q', ...]`` with ``len(B)`` entries. (Public within the package: the
-    curve derivative module calls it on arrays it already trusts.)
+    ``[Q, Q', ...]`` with ``len(B)`` entries (row-per-matrix layout around
+    :func:`rotation_jet_soa`).
+    """
+    soa = [np.ascontiguousarray(np.transpose(X, (1, 2, 0))) for X in B]
+    derivatives, _, _ = rotation_jet_soa(np.ascontiguousarray(np.transpose(Q, (1, 2, 0))), soa)
+    return [Q] + [np.transpose(D, (2, 0, 1)) for D in derivatives[1:]]
+
+
+def rotation_jet_soa(Q, B):
+    """The recursion in structure-of-arrays layout: one (3, 3, m) array per matrix stack.
+
+    Parameters
+    ----------
+    Q : ndarray, shape (3, 3, m)
+        The projections of ``B[0]``.
+    B : list of ndarray, each shape (3, 3, m)
+        ``[B, B', ...]``, up to :data:`MAX_ORDER` derivatives.
+
+    Returns
+    -------
+    derivatives : list of ndarray, each shape (3, 3, m)
+        ``[Q, Q', ...]``, as many as ``B``.
+    w : list of ndarray, each shape (3, m)
+        ``[None, w_1, w_2, ...]``, the skew parts ``Omega_k = hat(w_k)`` of the
+        Taylor coefficients: the body angular velocity is ``w_1`` and its
+        derivative ``2 w_2`` (``vee(Q^T Q'') = vee(2 P_2)``, ``N_2`` being
+        symmetric).
+    P : list of ndarray
+        ``[None, P_1, P_2, ...]``, the Taylor coefficients ``Q^T Q^(k) / k!``.
     """
     order = len(B) - 1
-    Qt = np.swapaxes(Q, -1, -2)
-    S = Qt @ B[0]
-    S = 0.5 * (S + np.swapaxes(S, -1, -2))
+    S = _tmul(Q, B[0])
+    S += np.transpose(S, (1, 0, 2))
+    S *= 0.5
     solve = _skew_solver(S)
-    C = [None] + [Qt @ (B[k] * (1.0 / math.factorial(k))) for k in range(1, order + 1)]
+    C = [None] + [_tmul(Q, B[k]) * (1.0 / math.factorial(k)) for k in range(1, order + 1)]
     P = [None]
-    Pt = [None]
+    w = [None]
     out = [Q]
     for k in range(1, order + 1):
         R = C[k].copy()
         N = None
         for i in range(1, k):
-            R += Pt[i] @ C[k - i]
-            term = Pt[i] @ P[k - i]
+            R += _tmul(P[i], C[k - i])
+            term = _tmul(P[i], P[k - i])
             N = term if N is None else N + term
         if N is not None:
-            R -= 0.5 * (N @ S)
-        Pk = hat(solve(_vee_of_difference(R)))
+            R -= 0.5 * _mul(N, S)
+        wk = solve(_vee_of_difference(R))
+        Pk = _hat_soa(wk)
         if N is not None:
             Pk -= 0.5 * N
         P.append(Pk)
-        Pt.append(np.swapaxes(Pk, -1, -2))
-        out.append(Q @ (Pk * float(math.factorial(k))))
-    return out
+        w.append(wk)
+        out.append(_mul(Q, Pk) * float(math.factorial(k)))
+    return out, w, P
+
+
+def _mul(X, Y):
+    """``X @ Y`` per sample, (3, 3, m)."""
+    return np.einsum("ikm,kjm->ijm", X, Y)
+
+
+def _tmul(X, Y):
+    """``X^T @ Y`` per sample, (3, 3, m)."""
+    return np.einsum("kim,kjm->ijm", X, Y)
 
 
 def _skew_solver(S):
-    """``v -> (tr(S) I - S)^{-1} v`` for symmetric S (n, 3, 3), by the adjugate.
+    """``v -> (tr(S) I - S)^{-1} v`` for symmetric S (3, 3, m), by the adjugate.
 
     The matrix is symmetric with eigenvalues ``sigma_2 + d sigma_3`` (the
     margin), ``sigma_1 + d sigma_3``, ``sigma_1 + sigma_2``; its determinant
     is their product.
     """
-    M = np.trace(S, axis1=-2, axis2=-1)[:, None, None] * np.eye(3) - S
-    a, b, c = M[:, 0, 0], M[:, 1, 1], M[:, 2, 2]
-    d, e, f = M[:, 0, 1], M[:, 0, 2], M[:, 1, 2]
-    adj = np.empty_like(M)
-    adj[:, 0, 0] = b * c - f * f
-    adj[:, 1, 1] = a * c - e * e
-    adj[:, 2, 2] = a * b - d * d
-    adj[:, 0, 1] = adj[:, 1, 0] = e * f - c * d
-    adj[:, 0, 2] = adj[:, 2, 0] = d * f - b * e
-    adj[:, 1, 2] = adj[:, 2, 1] = d * e - a * f
-    det = a * adj[:, 0, 0] + d * adj[:, 0, 1] + e * adj[:, 0, 2]
-    # M is positive semidefinite with largest eigenvalue <= tr(M) = 2 tr(S);
-    # det <= eps-level of scale^3 means the margin is zero to working precision.
-    scale = np.abs(M).max(axis=(-2, -1))
+    trace = S[0, 0] + S[1, 1] + S[2, 2]
+    a, b, c = trace - S[0, 0], trace - S[1, 1], trace - S[2, 2]
+    d, e, f = -S[0, 1], -S[0, 2], -S[1, 2]
+    adj = np.empty((6,) + a.shape)                   # 00, 11, 22, 01, 02, 12
+    np.subtract(b * c, f * f, out=adj[0])
+    np.subtract(a * c, e * e, out=adj[1])
+    np.subtract(a * b, d * d, out=adj[2])
+    np.subtract(e * f, c * d, out=adj[3])
+    np.subtract(d * f, b * e, out=adj[4])
+    np.subtract(d * e, a * f, out=adj[5])
+    det = a * adj[0] + d * adj[3] + e * adj[4]
+    # M is positive semidefinite with entries <= 2 sigma_1: det at rounding level of
+    # scale^3 means the margin is zero to working precision.
+    scale = np.maximum(np.maximum(np.abs(a), np.abs(b)), np.abs(c))
     singular = ~(det > 1e-13 * scale ** 3)
     if np.any(singular):
-        index = int(np.flatnonzero(singular)[0])
+        index = int(np.flatnonzero(singular.reshape(-1))[0])
         raise GlinterpError(
             f"B[{index}] lies on the singular set of the projection (sigma_2 + sign(det) sigma_3 "
             "= 0 to working precision): its closest rotation is not unique and has no derivative")
-    inverse = adj / det[:, None, None]
-    return lambda v: np.einsum("nij,nj->ni", inverse, v)
+    adj *= 1.0 / det
+
+    def solve(v):
+        x, y, z = v
+        return np.stack([adj[0] * x + adj[3] * y + adj[4] * z,
+                         adj[3] * x + adj[1] * y + adj[5] * z,
+                         adj[4] * x + adj[5] * y + adj[2] * z])
+    return solve
 
 
 def _vee_of_difference(R):
-    """``vee(R - R^T)``, shape (n, 3)."""
-    return np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=-1)
+    """``vee(R - R^T)`` of (3, 3, m), shape (3, m)."""
+    return np.stack([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+
+
+def _hat_soa(w):
+    """``hat(w)`` of (3, m), shape (3, 3, m)."""
+    x, y, z = w
+    out = np.zeros((3, 3) + x.shape)
+    out[0, 1], out[0, 2], out[1, 2] = -z, y, -x
+    out[1, 0], out[2, 0], out[2, 1] = z, -y, x
+    return out

@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 import glinterp
 from glinterp import GlinterpError, Interpolator, hat, so3_exp
 from glinterp.curve_derivatives import (bezier_derivative_controls, bezier_jet, geodesic_jet,
-                                        ppoly_jet, projected_jet)
+                                        ppoly_jet, ppoly_rate_table, ppoly_rates, projected_jet)
 from glinterp.motion import Cost, angular_jet, cost, inverse_jet
 from _reference import entries, random_spd
 from _reference_derivatives import finite_difference, poses, rot_z
@@ -427,3 +427,40 @@ def test_bad_cost_and_frame_arguments():
         ppoly_jet(np.array([0.0, 1.0]), np.zeros((4, 1, 1)), np.array([0.5]), 4)
     with pytest.raises(TypeError, match="order must be an int"):
         ppoly_jet(np.array([0.0, 1.0]), np.zeros((4, 1, 1)), np.array([0.5]), 1.0)
+
+
+# ----------------------------------------------------------------------------
+# The fused fast path equals the generic jet path.
+
+@pytest.mark.parametrize("inverse", [False, True])
+@pytest.mark.parametrize("frame", ["world", "body"])
+@pytest.mark.parametrize("case", ["paper-sorted", "paper-unsorted", "many-keys-sorted", "negative-det"])
+def test_ppoly_rates_equal_the_generic_jets(inverse, frame, case):
+    rng = np.random.default_rng(11)
+    W = random_spd(rng, condition=3.0)
+    if case.startswith("paper"):
+        keys, t = glinterp.paper_interpolator("natural").keys, np.linspace(0, 1, 20000)
+        if case == "paper-unsorted":
+            t = rng.permutation(t)
+    elif case == "many-keys-sorted":
+        keys, t = random_walk_keys(rng, 300, 40.0), np.linspace(0, 1, 20000)   # short runs: the gather
+    else:
+        # Mirrored below: det(A W) < 0 everywhere, so the Newton path rejects every
+        # sample and the SVD fallback (with the determinant fix) computes Q.
+        keys, t = random_walk_keys(rng, 5, 30.0), np.linspace(0, 1, 9000)
+    values = entries(glinterp.inverse(keys) if inverse else keys)
+    if case == "negative-det":
+        values = values.reshape(-1, 3, 4)
+        values[:, :, :3] = values[:, :, :3] @ np.diag([2.0, 1.5, -0.5])   # det < 0, margin ~1
+        assert np.all(np.linalg.det(values[:, :, :3] @ W) < 0)
+        values = values.reshape(-1, 12)
+    spline = CubicSpline(np.linspace(0, 1, len(keys)), values, bc_type="natural")
+    jet = projected_jet(ppoly_jet(spline.x, spline.c, t, 2), W)
+    if inverse:
+        jet = inverse_jet(jet)
+    reference = angular_jet(jet, frame=frame)
+    fast = ppoly_rates(spline.x, ppoly_rate_table(spline.c, W), t, 2, frame=frame, inverse=inverse)
+    for a, b in zip(reference, fast):
+        assert np.abs(a - b).max() <= 1e-11 * np.abs(a).max()
+    assert np.array_equal(ppoly_rates(spline.x, ppoly_rate_table(spline.c, W), t, 1, frame=frame,
+                                      inverse=inverse)[0], fast[0])
