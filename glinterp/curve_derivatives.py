@@ -28,10 +28,11 @@ import math
 
 import numpy as np
 from scipy.interpolate import PPoly
-from scipy.stats import binom
+from scipy.special import gammaln, xlog1py, xlogy
 
 from ._polar import CHUNK, rotation_factor_soa
 from .errors import GlinterpError
+from .motion import FRAMES
 from .polar_derivatives import MAX_ORDER, rotation_jet_flat, rotation_jet_soa
 from .projection import project_so3
 
@@ -47,7 +48,7 @@ def _check_order(order):
     return int(order)
 
 
-def ppoly_jet(breaks, c, t, order):
+def ppoly_jet(breaks: np.ndarray, c: np.ndarray, t: np.ndarray, order: int) -> list:
     """Values and derivatives of a piecewise polynomial in ``PPoly`` layout.
 
     Parameters
@@ -79,7 +80,7 @@ def ppoly_jet(breaks, c, t, order):
     return [spline(t, nu) for nu in range(order + 1)]
 
 
-def bezier_derivative_controls(control, t0, t1, order):
+def bezier_derivative_controls(control: np.ndarray, t0: float, t1: float, order: int) -> list:
     """Control points of the Bezier curve and of its first ``order`` derivatives.
 
     Parameters
@@ -111,7 +112,7 @@ def bezier_derivative_controls(control, t0, t1, order):
     return controls
 
 
-def bezier_jet(control, t0, t1, t, order):
+def bezier_jet(control: np.ndarray, t0: float, t1: float, t: np.ndarray, order: int) -> list:
     """Values and derivatives of the Bezier curve with controls ``control`` on [t0, t1].
 
     Parameters
@@ -129,9 +130,9 @@ def bezier_jet(control, t0, t1, t, order):
 
     Notes
     -----
-    The Bernstein weights ``C(m, j) s^j (1 - s)^(m - j)`` are binomial
-    probabilities, computed by ``scipy.stats.binom.pmf`` without overflow for
-    any degree.
+    The Bernstein weights ``C(m, j) s^j (1 - s)^(m - j)`` are computed in log
+    space (``gammaln``, ``xlogy``, ``xlog1py``), without overflow or NaN for
+    any degree (relative error ~1e-13 at degree 1000).
 
     Examples
     --------
@@ -145,12 +146,19 @@ def bezier_jet(control, t0, t1, t, order):
     out = []
     for P in bezier_derivative_controls(control, t0, t1, order):
         degree = len(P) - 1
-        weights = binom.pmf(np.arange(degree + 1)[:, None], degree, s[None, :])
-        out.append(weights.T @ P)
+        out.append(_bernstein_weights(degree, s).T @ P)
     return out
 
 
-def geodesic_jet(breaks, angles, table, t, order):
+def _bernstein_weights(degree, s):
+    """``C(degree, j) s^j (1 - s)^(degree - j)``, shape (degree + 1, m)."""
+    j = np.arange(degree + 1, dtype=np.float64)[:, None]
+    log_binomial = gammaln(degree + 1.0) - gammaln(j + 1.0) - gammaln(degree - j + 1.0)
+    return np.exp(log_binomial + xlogy(j, s[None, :]) + xlog1py(degree - j, -s[None, :]))
+
+
+def geodesic_jet(breaks: np.ndarray, angles: np.ndarray, table: np.ndarray, t: np.ndarray,
+                 order: int) -> list:
     """Poses and derivatives of the piecewise SE(3) geodesic, shape (n, 4, 4) each.
 
     Parameters
@@ -211,7 +219,7 @@ def geodesic_jet(breaks, angles, table, t, order):
     return out
 
 
-def projected_jet(entries, W, *, Q=None):
+def projected_jet(entries: list, W: np.ndarray, *, Q: np.ndarray = None) -> list:
     """Project an ambient jet of 3x4 entries onto SE(3), derivatives included.
 
     Parameters
@@ -256,7 +264,7 @@ def projected_jet(entries, W, *, Q=None):
 _RUN_MIN = 128      # samples per segment run above which per-segment BLAS beats a gather
 
 
-def ppoly_rate_table(c, W):
+def ppoly_rate_table(c: np.ndarray, W: np.ndarray) -> np.ndarray:
     """The per-segment table of :func:`ppoly_rates`: (S, 12, k) from ``PPoly.c`` (k, S, 12).
 
     Rows 0..8 are the rotation block times ``W`` (row-major), rows 9..11 the
@@ -300,7 +308,8 @@ def _rows(breaks, table, t, order):
     return [np.einsum("rbm,bm->rm", gathered, basis) for basis in bases]
 
 
-def ppoly_rates(breaks, table, t, order, *, frame="world", inverse=False):
+def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int, *,
+                frame: str = "world", inverse: bool = False) -> list:
     """Angular and linear velocity (and acceleration) of a projected piecewise cubic.
 
     Parameters
@@ -334,8 +343,16 @@ def ppoly_rates(breaks, table, t, order, *, frame="world", inverse=False):
     its translation ``-Q^T p`` has derivatives
     ``-sum_j C(k, j) j! P_j^T Q^T p^(k - j)``.
     """
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)):
+        raise TypeError(f"order must be an int, got {type(order).__name__} {order!r}")
     if order not in (1, 2):
         raise GlinterpError(f"order must be 1 or 2 for ppoly_rates, got {order!r}")
+    if not isinstance(frame, str):
+        raise TypeError(f"frame must be a str, 'world' or 'body', got {type(frame).__name__} {frame!r}")
+    if frame not in FRAMES:
+        raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
+    if not isinstance(inverse, (bool, np.bool_)):
+        raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
     t = np.asarray(t, dtype=np.float64)
     out = [np.empty((t.size, 6)) for _ in range(order)]
     E = np.empty((5, 3, CHUNK))

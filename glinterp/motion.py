@@ -43,7 +43,7 @@ def _vee_skew_part(X):
                            X[:, 1, 0] - X[:, 0, 1]], axis=-1)
 
 
-def angular_jet(jet, *, frame="world"):
+def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
     """Angular and linear velocity (and higher derivatives) of a pose jet.
 
     Parameters
@@ -99,7 +99,7 @@ def angular_jet(jet, *, frame="world"):
     return [np.concatenate([_vee_skew_part(X), v], axis=-1) for X, v in zip(products, p[1:])]
 
 
-def inverse_jet(jet):
+def inverse_jet(jet: Sequence[np.ndarray]) -> list:
     """The jet of ``M(t)^{-1}`` from the jet of ``M(t)`` (for ``interpolate_inverse``).
 
     Parameters

@@ -51,7 +51,7 @@ __all__ = ["projection_jet", "rotation_jet_soa", "MAX_ORDER"]
 MAX_ORDER = 3
 
 
-def projection_jet(B, dB, ddB=None, dddB=None, *, Q=None):
+def projection_jet(B, dB, ddB=None, dddB=None, *, Q=None) -> tuple:
     """The projection onto SO(3) of a matrix curve and its first time derivatives.
 
     Parameters

@@ -69,7 +69,7 @@ class SingularInterval(NamedTuple):
     min_ratio: float         #: smallest (sigma_2 + sign(det) sigma_3) / sigma_1 sampled in it
 
 
-def margin_ratio(X):
+def margin_ratio(X) -> np.ndarray:
     """``(sigma_2 + sign(det X) sigma_3) / sigma_1`` of matrices (..., 3, 3).
 
     Examples
@@ -134,7 +134,7 @@ def _singular_values(X):
     return np.sqrt(np.maximum(np.stack([largest, middle, smallest], axis=-1), 0.0))
 
 
-def ppoly_lipschitz(breaks, c):
+def ppoly_lipschitz(breaks: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Per-segment bound on ``|X'(t)|_F`` of a piecewise polynomial in ``PPoly`` layout.
 
     Parameters
@@ -161,7 +161,7 @@ def ppoly_lipschitz(breaks, c):
     return bound
 
 
-def bezier_lipschitz(control, t0, t1):
+def bezier_lipschitz(control: np.ndarray, t0: float, t1: float) -> np.ndarray:
     """Bound on ``|X'(t)|_F`` of a Bezier curve on [t0, t1], shape (1,).
 
     The derivative is the Bernstein polynomial of the controls ``n (P_{j+1} -

@@ -464,3 +464,17 @@ def test_ppoly_rates_equal_the_generic_jets(inverse, frame, case):
         assert np.abs(a - b).max() <= 1e-11 * np.abs(a).max()
     assert np.array_equal(ppoly_rates(spline.x, ppoly_rate_table(spline.c, W), t, 1, frame=frame,
                                       inverse=inverse)[0], fast[0])
+
+
+def test_ppoly_rates_bad_arguments():
+    spline = CubicSpline([0.0, 1.0], np.zeros((2, 12)))
+    table = ppoly_rate_table(spline.c, np.eye(3))
+    t = np.array([0.5])
+    with pytest.raises(GlinterpError, match="order must be 1 or 2"):
+        ppoly_rates(spline.x, table, t, 3)
+    with pytest.raises(TypeError, match="order must be an int"):
+        ppoly_rates(spline.x, table, t, True)
+    with pytest.raises(GlinterpError, match="frame must be 'world' or 'body'"):
+        ppoly_rates(spline.x, table, t, 1, frame="spatial")
+    with pytest.raises(TypeError, match="inverse must be a bool"):
+        ppoly_rates(spline.x, table, t, 1, inverse=1)
