@@ -37,7 +37,7 @@ from .polar_derivatives import MAX_ORDER, rotation_jet_flat, rotation_jet_soa
 from .projection import project_so3
 
 __all__ = ["ppoly_jet", "bezier_jet", "bezier_derivative_controls", "geodesic_jet",
-           "projected_jet", "ppoly_rate_table", "ppoly_rates", "MAX_ORDER"]
+           "projected_jet", "ppoly_rate_table", "ppoly_rates", "ppoly_projected_jet", "MAX_ORDER"]
 
 
 def _check_order(order):
@@ -308,6 +308,55 @@ def _rows(breaks, table, t, order):
     return [np.einsum("rbm,bm->rm", gathered, basis) for basis in bases]
 
 
+def _projected_chunks(breaks, table, t, order):
+    """Per chunk of ``t``: (start, stop, (Q, [Q, Q', ...], w, P, [p, p', ...])) in SoA layout."""
+    E = np.empty((5, 3, CHUNK))
+    work = np.empty((2, 3, 3, CHUNK))
+    for start in range(0, t.size, CHUNK):
+        stop = min(start + CHUNK, t.size)
+        m = stop - start
+        rows = _rows(breaks, table, t[start:stop], order)
+        B = [r[:9].reshape(3, 3, m) for r in rows]
+        Em = E[:, :, :m]
+        Em[:3] = B[0]
+        ok, scale = rotation_factor_soa(Em, work[..., :m])
+        Q = Em[:3] * scale
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            Q[:, :, bad] = np.transpose(project_so3(np.transpose(B[0][:, :, bad], (2, 0, 1))), (1, 2, 0))
+        derivatives, w, P = rotation_jet_soa(Q, B)
+        yield start, stop, (Q, derivatives, w, P, [r[9:] for r in rows])
+
+
+def ppoly_projected_jet(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int) -> list:
+    """``derivatives(t, order)`` of a projected piecewise cubic, by the fused SoA path.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+    table : ndarray, shape (S, 12, 4)
+        From :func:`ppoly_rate_table`.
+    t : ndarray, shape (n,)
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        ``[M, M', ...]``: equal to :func:`projected_jet` of :func:`ppoly_jet`
+        (to rounding), the rotation from the Newton kernel of order-0 sampling.
+    """
+    order = _check_order(order)
+    t = np.asarray(t, dtype=np.float64)
+    out = [np.zeros((t.size, 4, 4)) for _ in range(order + 1)]
+    out[0][:, 3, 3] = 1.0
+    for start, stop, (_, derivatives, _, _, p) in _projected_chunks(breaks, table, t, order):
+        for M, R, x in zip(out, derivatives, p):
+            M[start:stop, :3, :3] = np.transpose(R, (2, 0, 1))
+            M[start:stop, :3, 3] = x.T
+    return out
+
+
 def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int, *,
                 frame: str = "world", inverse: bool = False) -> list:
     """Angular and linear velocity (and acceleration) of a projected piecewise cubic.
@@ -355,22 +404,7 @@ def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int
         raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
     t = np.asarray(t, dtype=np.float64)
     out = [np.empty((t.size, 6)) for _ in range(order)]
-    E = np.empty((5, 3, CHUNK))
-    work = np.empty((2, 3, 3, CHUNK))
-    for start in range(0, t.size, CHUNK):
-        stop = min(start + CHUNK, t.size)
-        m = stop - start
-        rows = _rows(breaks, table, t[start:stop], order)
-        B = [r[:9].reshape(3, 3, m) for r in rows]
-        Em = E[:, :, :m]
-        Em[:3] = B[0]
-        ok, scale = rotation_factor_soa(Em, work[..., :m])
-        Q = Em[:3] * scale
-        if not ok.all():
-            bad = np.flatnonzero(~ok)
-            Q[:, :, bad] = np.transpose(project_so3(np.transpose(B[0][:, :, bad], (2, 0, 1))), (1, 2, 0))
-        _, w, P = rotation_jet_soa(Q, B)
-        p = [r[9:] for r in rows]
+    for start, stop, (Q, _, w, P, p) in _projected_chunks(breaks, table, t, order):
         for k in range(1, order + 1):
             angular = float(math.factorial(k)) * w[k]           # body rate of N (order k - 1)
             if inverse:

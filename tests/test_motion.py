@@ -15,7 +15,8 @@ from scipy.spatial.transform import Rotation
 import glinterp
 from glinterp import GlinterpError, Interpolator, hat, so3_exp
 from glinterp.curve_derivatives import (bezier_derivative_controls, bezier_jet, geodesic_jet,
-                                        ppoly_jet, ppoly_rate_table, ppoly_rates, projected_jet)
+                                        ppoly_jet, ppoly_projected_jet, ppoly_rate_table, ppoly_rates,
+                                        projected_jet)
 from glinterp.motion import Cost, angular_jet, cost, inverse_jet
 from _reference import entries, random_spd
 from _reference_derivatives import finite_difference, poses, rot_z
@@ -478,3 +479,16 @@ def test_ppoly_rates_bad_arguments():
         ppoly_rates(spline.x, table, t, 1, frame="spatial")
     with pytest.raises(TypeError, match="inverse must be a bool"):
         ppoly_rates(spline.x, table, t, 1, inverse=1)
+
+
+@pytest.mark.parametrize("count", [4, 300])
+def test_ppoly_projected_jet_equals_the_generic_jet_to_order_3(count):
+    rng = np.random.default_rng(count)
+    W = random_spd(rng, condition=3.0)
+    keys = random_walk_keys(rng, count, 40.0)
+    spline = CubicSpline(np.linspace(0, 1, count), entries(keys), bc_type="natural")
+    t = np.concatenate([np.linspace(0, 1, 12000), rng.uniform(0, 1, 500)])
+    generic = projected_jet(ppoly_jet(spline.x, spline.c, t, 3), W)
+    fast = ppoly_projected_jet(spline.x, ppoly_rate_table(spline.c, W), t, 3)
+    for a, b in zip(generic, fast):
+        assert np.abs(a - b).max() <= 1e-11 * max(1.0, np.abs(a).max())
