@@ -1,0 +1,426 @@
+"""Time derivatives of every curve representation glinterp builds, in closed form.
+
+Each function takes the data a curve already holds and returns a *jet*: a list
+``[X(t), X'(t), X''(t), ...]`` of ``order + 1`` arrays.
+
+* :func:`ppoly_jet`: piecewise cubics in scipy's ``PPoly`` layout
+  (natural and cardinal splines), ``c[i, s, e]`` multiplying
+  ``(t - x[s])^(3 - i)`` on segment ``s``; derivatives of the power basis.
+* :func:`bezier_jet`: one Bernstein polynomial of degree ``n = K - 1`` on
+  ``[t0, t1]``; its derivative is the Bernstein polynomial of degree ``n - 1``
+  of the differences ``n (P_{j+1} - P_j) / (t1 - t0)`` (the hodograph; Farin,
+  *Curves and Surfaces for CAGD*, 5th ed., section 5.3).
+* :func:`geodesic_jet`: the per-segment table ``R(u) = R_k + sin(u theta) R_k
+  A + (1 - cos(u theta)) R_k A^2``, ``u = (t - t_k) / h``: the basis
+  ``[1, sin(u theta), 1 - cos(u theta), u]`` differentiates in closed form
+  (the body angular velocity is the constant ``theta a / h``).
+* :func:`projected_jet`: an ambient jet of 3x4 entries projected onto SE(3)
+  under the metric ``W`` (:mod:`glinterp.polar_derivatives`); the translation
+  is the ambient one.
+
+Segment convention (as ``PPoly``): parameter ``t`` belongs to the segment
+``s`` with ``x[s] <= t < x[s + 1]``, so at a key time the derivative is that of
+the segment that starts there, and at the last time that of the last segment;
+``t`` outside the breaks extrapolates the end segments.
+"""
+
+import math
+
+import numpy as np
+from scipy.interpolate import PPoly
+from scipy.special import gammaln, xlog1py, xlogy
+
+from ._polar import CHUNK, rotation_factor_soa
+from .errors import GlinterpError
+from .motion import FRAMES
+from .polar_derivatives import MAX_ORDER, rotation_jet_flat, rotation_jet_soa
+from .projection import project_so3
+
+__all__ = ["ppoly_jet", "bezier_jet", "bezier_derivative_controls", "geodesic_jet",
+           "projected_jet", "ppoly_rate_table", "ppoly_rates", "ppoly_projected_jet", "MAX_ORDER"]
+
+
+def _check_order(order):
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)):
+        raise TypeError(f"order must be an int, got {type(order).__name__} {order!r}")
+    if not 0 <= order <= MAX_ORDER:
+        raise GlinterpError(f"order must be 0, 1, 2 or 3, got {order}")
+    return int(order)
+
+
+def ppoly_jet(breaks: np.ndarray, c: np.ndarray, t: np.ndarray, order: int) -> list:
+    """Values and derivatives of a piecewise polynomial in ``PPoly`` layout.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+        Increasing segment bounds (``PPoly.x``).
+    c : ndarray, shape (k, S, D)
+        ``c[i, s, e]`` multiplies ``(t - breaks[s])^(k - 1 - i)`` (``PPoly.c``;
+        ``k = 4`` for the cubic splines).
+    t : ndarray, shape (n,)
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, D)
+        ``[X, X', ..., X^(order)]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.curve_derivatives import ppoly_jet
+    >>> c = np.array([1.0, 0.0, 0.0, 0.0])[:, None, None]     # t^3 on [0, 1]
+    >>> [float(x[0, 0]) for x in ppoly_jet(np.array([0.0, 1.0]), c, np.array([0.5]), 3)]
+    [0.125, 0.75, 3.0, 6.0]
+    """
+    order = _check_order(order)
+    spline = PPoly.construct_fast(c, breaks)
+    return [spline(t, nu) for nu in range(order + 1)]
+
+
+def bezier_derivative_controls(control: np.ndarray, t0: float, t1: float, order: int) -> list:
+    """Control points of the Bezier curve and of its first ``order`` derivatives.
+
+    Parameters
+    ----------
+    control : ndarray, shape (K, D)
+        Control points ``P_0 .. P_n`` (``n = K - 1``).
+    t0, t1 : float
+        The parameter range, ``t0 < t1``.
+    order : int
+
+    Returns
+    -------
+    list of ndarray
+        Entry ``k`` has shape (max(K - k, 1), D): the derivative of order ``k``
+        is the Bernstein polynomial of degree ``n - k`` with these controls,
+        ``P^(k)_j = (n - k + 1) / (t1 - t0) * (P^(k-1)_{j+1} - P^(k-1)_j)``
+        (a single zero row once ``k > n``).
+    """
+    order = _check_order(order)
+    controls = [np.asarray(control, dtype=np.float64)]
+    span = t1 - t0
+    for _ in range(order):
+        P = controls[-1]
+        degree = len(P) - 1
+        if degree == 0:
+            controls.append(np.zeros_like(P))
+        else:
+            controls.append((degree / span) * np.diff(P, axis=0))
+    return controls
+
+
+def bezier_jet(control: np.ndarray, t0: float, t1: float, t: np.ndarray, order: int) -> list:
+    """Values and derivatives of the Bezier curve with controls ``control`` on [t0, t1].
+
+    Parameters
+    ----------
+    control : ndarray, shape (K, D)
+    t0, t1 : float
+    t : ndarray, shape (n,)
+        Clipped to [t0, t1], as the curve itself clamps.
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, D)
+
+    Notes
+    -----
+    The Bernstein weights ``C(m, j) s^j (1 - s)^(m - j)`` are computed in log
+    space (``gammaln``, ``xlogy``, ``xlog1py``), without overflow or NaN for
+    any degree (relative error ~1e-13 at degree 1000).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.curve_derivatives import bezier_jet
+    >>> P = np.array([[0.0], [0.0], [1.0]])        # s^2 on [0, 2], s = t / 2
+    >>> [float(x[0, 0]) for x in bezier_jet(P, 0.0, 2.0, np.array([1.0]), 2)]
+    [0.25, 0.5, 0.5]
+    """
+    s = np.clip((np.asarray(t, dtype=np.float64) - t0) / (t1 - t0), 0.0, 1.0)
+    out = []
+    for P in bezier_derivative_controls(control, t0, t1, order):
+        degree = len(P) - 1
+        out.append(_bernstein_weights(degree, s).T @ P)
+    return out
+
+
+def _bernstein_weights(degree, s):
+    """``C(degree, j) s^j (1 - s)^(degree - j)``, shape (degree + 1, m)."""
+    j = np.arange(degree + 1, dtype=np.float64)[:, None]
+    log_binomial = gammaln(degree + 1.0) - gammaln(j + 1.0) - gammaln(degree - j + 1.0)
+    return np.exp(log_binomial + xlogy(j, s[None, :]) + xlog1py(degree - j, -s[None, :]))
+
+
+def geodesic_jet(breaks: np.ndarray, angles: np.ndarray, table: np.ndarray, t: np.ndarray,
+                 order: int) -> list:
+    """Poses and derivatives of the piecewise SE(3) geodesic, shape (n, 4, 4) each.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+        The key times.
+    angles : ndarray, shape (S,)
+        ``theta_k = |log(R_k^T R_{k+1})|``.
+    table : ndarray, shape (S, 12, 4)
+        Rows 0..8 the rotation entries (row-major), 9..11 the translation, each
+        a combination of the basis ``[1, sin(u theta), 1 - cos(u theta), u]``.
+    t : ndarray, shape (n,)
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        ``[M, M', ...]``; bottom row ``[0, 0, 0, 1]`` for ``M``, zero for the
+        derivatives.
+
+    Notes
+    -----
+    With ``phi = u theta`` and ``r = theta / h``: ``d/dt [sin phi, 1 - cos
+    phi] = r [cos phi, sin phi]``, ``d/dt u = 1 / h``, so derivative ``k`` of
+    the basis is ``[0, r^k sin(phi + k pi/2), -r^k cos(phi + k pi/2), u_k]``
+    with ``u_1 = 1/h`` and ``u_k = 0`` beyond.
+    """
+    order = _check_order(order)
+    t = np.asarray(t, dtype=np.float64)
+    k = np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, len(angles) - 1)
+    h = breaks[k + 1] - breaks[k]
+    u = (t - breaks[k]) / h
+    phi = u * angles[k]
+    rate = angles[k] / h
+    rows = table[k]                                      # (n, 12, 4)
+    out = []
+    for nu in range(order + 1):
+        basis = np.zeros((t.size, 4))
+        if nu == 0:
+            basis[:, 0] = 1.0
+            basis[:, 1] = np.sin(phi)
+            basis[:, 2] = 2.0 * np.sin(0.5 * phi) ** 2   # 1 - cos, no cancellation
+            basis[:, 3] = u
+        else:
+            shifted = phi + nu * (0.5 * math.pi)
+            basis[:, 1] = rate ** nu * np.sin(shifted)
+            basis[:, 2] = -rate ** nu * np.cos(shifted)
+            if nu == 1:
+                basis[:, 3] = 1.0 / h
+        values = np.einsum("nrb,nb->nr", rows, basis)
+        M = np.zeros((t.size, 4, 4))
+        M[:, :3, :3] = values[:, :9].reshape(-1, 3, 3)
+        M[:, :3, 3] = values[:, 9:]
+        if nu == 0:
+            M[:, 3, 3] = 1.0
+        out.append(M)
+    return out
+
+
+def projected_jet(entries: list, W: np.ndarray, *, Q: np.ndarray = None) -> list:
+    """Project an ambient jet of 3x4 entries onto SE(3), derivatives included.
+
+    Parameters
+    ----------
+    entries : list of ndarray, each shape (n, 12)
+        ``[E, E', ...]``: the 3x4 upper block, row-major, of the ambient curve
+        (as :func:`ppoly_jet` and :func:`bezier_jet` return).
+    W : ndarray, shape (3, 3)
+        The projection metric (symmetric positive definite, validated).
+    Q : ndarray, shape (n, 3, 3), optional
+        The projected rotations if already known (the fast Newton path).
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        ``[M, M', ...]`` with ``M = [[Q, p], [0, 1]]``, ``Q`` the closest
+        rotation of ``A W`` (``A`` the 3x3 block) and ``p`` the translation;
+        the rotation derivatives from :func:`~glinterp.polar_derivatives.projection_jet`.
+    """
+    blocks = [e.reshape(-1, 3, 4) for e in entries]
+    B = [b[:, :, :3] @ W for b in blocks]
+    if Q is None:
+        Q = project_so3(B[0])
+    rotations = rotation_jet_flat(Q, B)
+    out = []
+    for nu, (R, b) in enumerate(zip(rotations, blocks)):
+        M = np.zeros((len(R), 4, 4))
+        M[:, :3, :3] = R
+        M[:, :3, 3] = b[:, :, 3]
+        if nu == 0:
+            M[:, 3, 3] = 1.0
+        out.append(M)
+    return out
+
+
+# --------------------------------------------------------------------------
+# The fused fast path for the piecewise-cubic projected curves: velocities and
+# accelerations straight from the spline table, chunk by chunk, in
+# structure-of-arrays layout (one row per matrix entry), with the projection
+# computed by the same Newton kernel as order-0 sampling.
+
+_RUN_MIN = 128      # samples per segment run above which per-segment BLAS beats a gather
+
+
+def ppoly_rate_table(c: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """The per-segment table of :func:`ppoly_rates`: (S, 12, k) from ``PPoly.c`` (k, S, 12).
+
+    Rows 0..8 are the rotation block times ``W`` (row-major), rows 9..11 the
+    translation; column ``i`` multiplies ``(t - x_s)^(k - 1 - i)``. Build it
+    once per curve.
+    """
+    blocks = np.transpose(c, (1, 0, 2)).reshape(c.shape[1], c.shape[0], 3, 4)     # (S, k, 3, 4)
+    table = np.empty((c.shape[1], 12, c.shape[0]))
+    table[:, :9] = np.transpose(blocks[..., :3] @ W, (0, 2, 3, 1)).reshape(c.shape[1], 9, c.shape[0])
+    table[:, 9:] = np.transpose(blocks[..., 3], (0, 2, 1))
+    return np.ascontiguousarray(table)
+
+
+def _power_basis(dt, degree, nu):
+    """Derivative ``nu`` of ``[dt^degree, ..., dt, 1]``, shape (degree + 1, m)."""
+    out = np.zeros((degree + 1, dt.size))
+    for i in range(degree + 1 - nu):
+        power = degree - i
+        factor = math.factorial(power) / math.factorial(power - nu)
+        out[i] = factor * dt ** (power - nu) if power > nu else factor
+    return out
+
+
+def _rows(breaks, table, t, order):
+    """Entry rows (12, m) of derivatives 0..order at ``t``."""
+    S, _, width = table.shape
+    degree = width - 1
+    k = np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, S - 1)
+    dt = t - breaks[k]
+    bases = [_power_basis(dt, degree, nu) for nu in range(order + 1)]
+    cuts = np.flatnonzero(np.diff(k)) + 1
+    if np.all(k[cuts] > k[cuts - 1]) and (cuts.size + 1) * _RUN_MIN <= t.size:
+        out = [np.empty((12, t.size)) for _ in range(order + 1)]
+        edges = [0] + cuts.tolist() + [t.size]
+        for lo, hi in zip(edges[:-1], edges[1:]):
+            segment = table[k[lo]]
+            for nu in range(order + 1):
+                np.matmul(segment, bases[nu][:, lo:hi], out=out[nu][:, lo:hi])
+        return out
+    gathered = np.transpose(table, (1, 2, 0))[:, :, k]                  # (12, width, m)
+    return [np.einsum("rbm,bm->rm", gathered, basis) for basis in bases]
+
+
+def _projected_chunks(breaks, table, t, order):
+    """Per chunk of ``t``: (start, stop, (Q, [Q, Q', ...], w, P, [p, p', ...])) in SoA layout."""
+    E = np.empty((5, 3, CHUNK))
+    work = np.empty((2, 3, 3, CHUNK))
+    for start in range(0, t.size, CHUNK):
+        stop = min(start + CHUNK, t.size)
+        m = stop - start
+        rows = _rows(breaks, table, t[start:stop], order)
+        B = [r[:9].reshape(3, 3, m) for r in rows]
+        Em = E[:, :, :m]
+        Em[:3] = B[0]
+        ok, scale = rotation_factor_soa(Em, work[..., :m])
+        Q = Em[:3] * scale
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            Q[:, :, bad] = np.transpose(project_so3(np.transpose(B[0][:, :, bad], (2, 0, 1))), (1, 2, 0))
+        derivatives, w, P = rotation_jet_soa(Q, B)
+        yield start, stop, (Q, derivatives, w, P, [r[9:] for r in rows])
+
+
+def ppoly_projected_jet(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int) -> list:
+    """``derivatives(t, order)`` of a projected piecewise cubic, by the fused SoA path.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+    table : ndarray, shape (S, 12, 4)
+        From :func:`ppoly_rate_table`.
+    t : ndarray, shape (n,)
+    order : int
+        0 to 3.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 4, 4)
+        ``[M, M', ...]``: equal to :func:`projected_jet` of :func:`ppoly_jet`
+        (to rounding), the rotation from the Newton kernel of order-0 sampling.
+    """
+    order = _check_order(order)
+    t = np.asarray(t, dtype=np.float64)
+    out = [np.zeros((t.size, 4, 4)) for _ in range(order + 1)]
+    out[0][:, 3, 3] = 1.0
+    for start, stop, (_, derivatives, _, _, p) in _projected_chunks(breaks, table, t, order):
+        for M, R, x in zip(out, derivatives, p):
+            M[start:stop, :3, :3] = np.transpose(R, (2, 0, 1))
+            M[start:stop, :3, 3] = x.T
+    return out
+
+
+def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int, *,
+                frame: str = "world", inverse: bool = False) -> list:
+    """Angular and linear velocity (and acceleration) of a projected piecewise cubic.
+
+    Parameters
+    ----------
+    breaks : ndarray, shape (S + 1,)
+        The spline's breaks (``PPoly.x``).
+    table : ndarray, shape (S, 12, 4)
+        From :func:`ppoly_rate_table` (the spline's coefficients, ``W`` folded in).
+    t : ndarray, shape (n,)
+    order : {1, 2}
+    frame : {"world", "body"}
+        As :func:`glinterp.motion.angular_jet`.
+    inverse : bool
+        The rates of the inverse poses ``N(t)^{-1}`` (``interpolate_inverse``;
+        the spline then holds the inverted keys).
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 6)
+        ``[[omega, v]]`` for order 1, ``[[omega, v], [d omega/dt, d2p/dt2]]``
+        for order 2: equal to :func:`~glinterp.motion.angular_jet` (and
+        :func:`~glinterp.motion.inverse_jet`) of :func:`projected_jet`.
+
+    Notes
+    -----
+    With ``w_k`` the skew parts of the projection's Taylor coefficients
+    (:func:`~glinterp.polar_derivatives.rotation_jet_soa`): body ``omega =
+    w_1``, ``omega' = 2 w_2``; world: ``Q w_1``, ``2 Q w_2``. For the inverse
+    ``M = N^{-1}``: its world rates are minus ``N``'s body rates and its body
+    rates minus ``N``'s world rates (``vee(d(Q^T)/dt Q) = -vee(Q^T Q')``), and
+    its translation ``-Q^T p`` has derivatives
+    ``-sum_j C(k, j) j! P_j^T Q^T p^(k - j)``.
+    """
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)):
+        raise TypeError(f"order must be an int, got {type(order).__name__} {order!r}")
+    if order not in (1, 2):
+        raise GlinterpError(f"order must be 1 or 2 for ppoly_rates, got {order!r}")
+    if not isinstance(frame, str):
+        raise TypeError(f"frame must be a str, 'world' or 'body', got {type(frame).__name__} {frame!r}")
+    if frame not in FRAMES:
+        raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
+    if not isinstance(inverse, (bool, np.bool_)):
+        raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
+    t = np.asarray(t, dtype=np.float64)
+    out = [np.empty((t.size, 6)) for _ in range(order)]
+    for start, stop, (Q, _, w, P, p) in _projected_chunks(breaks, table, t, order):
+        for k in range(1, order + 1):
+            angular = float(math.factorial(k)) * w[k]           # body rate of N (order k - 1)
+            if inverse:
+                q = [np.einsum("jim,jm->im", Q, x) for x in p]  # Q^T p^(j)
+                linear = -q[k]
+                for j in range(1, k + 1):
+                    factor = math.comb(k, j) * math.factorial(j)
+                    linear -= factor * np.einsum("jim,jm->im", P[j], q[k - j])
+                if frame == "world":
+                    angular = -angular
+                else:
+                    angular = -np.einsum("ijm,jm->im", Q, angular)
+            else:
+                linear = p[k]
+                if frame == "world":
+                    angular = np.einsum("ijm,jm->im", Q, angular)
+            out[k - 1][start:stop, :3] = angular.T
+            out[k - 1][start:stop, 3:] = linear.T
+    return out
