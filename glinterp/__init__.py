@@ -41,5 +41,5 @@ __all__ = [
 
 def show(*interpolators, **options):
     """Open the live viewer on ``interpolators`` (see :func:`viewer.show`)."""
-    from viewer import show as _show
+    from .viewer import show as _show
     return _show(*interpolators, **options)

@@ -1,14 +1,40 @@
-"""Shared fixtures. GL fixtures skip with a reason on a machine without EGL or a
-display, but fail instead when GLINTERP_REQUIRE_GL=1 (set by .ci/run), so CI can
-never pass with the GL tests silently skipped."""
+"""Shared fixtures and helpers.
+
+GL fixtures skip with a reason on a machine without EGL or a display, but fail
+instead when GLINTERP_REQUIRE_GL=1 (set by .ci/run), so CI can never pass with
+the GL tests silently skipped. tests/run.sh sets GLINTERP_TEST_INSTALLED=1:
+the session then refuses to start unless glinterp comes from the installed
+package, not from the checkout.
+"""
 
 import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+import glinterp
+
 REQUIRE_GL = os.environ.get("GLINTERP_REQUIRE_GL") == "1"
+ROOT = Path(__file__).resolve().parents[1]
 FAILED_DIR = Path(__file__).parent / "_failed"
+# The folder holding the glinterp these tests import: the checkout, or site-packages.
+PACKAGE_PARENT = Path(glinterp.__file__).resolve().parents[1]
+VIEWER_EXTRA_MESSAGE = "pip install 'glinterp[viewer]'"
+
+
+def pytest_configure(config):
+    if os.environ.get("GLINTERP_TEST_INSTALLED") == "1" and PACKAGE_PARENT == ROOT:
+        raise pytest.UsageError(f"GLINTERP_TEST_INSTALLED=1 but glinterp is imported from the checkout "
+                                f"({glinterp.__file__}), not the installed package: run pytest so that the "
+                                "current folder is not on sys.path (.venv/bin/pytest)")
+
+
+def pytest_report_header(config):
+    return f"glinterp under test: {Path(glinterp.__file__).parent}"
 
 
 def gl_unavailable(reason):
@@ -17,6 +43,67 @@ def gl_unavailable(reason):
         pytest.fail(f"GLINTERP_REQUIRE_GL=1 but {reason}", pytrace=False)
     pytest.skip(reason)
 
+
+def child_env(**changes):
+    """The environment for a child Python that imports the same glinterp as these tests
+    (the checkout during development, the installed package under tests/run.sh).
+    ``NAME=None`` removes a variable."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(PACKAGE_PARENT), env.get("PYTHONPATH")) if p)
+    for name, value in changes.items():
+        if value is None:
+            env.pop(name, None)
+        else:
+            env[name] = value
+    return env
+
+
+def run_checked(command, timeout=900, **kwargs):
+    """Run ``command``; fail the test with its output unless it exits 0."""
+    result = subprocess.run(command, capture_output=True, text=True, timeout=timeout, **kwargs)
+    assert result.returncode == 0, f"{command} failed:\n{result.stdout[-3000:]}\n{result.stderr[-5000:]}"
+    return result
+
+
+def fresh_venv(path, *requirements):
+    """A new virtual environment at ``path`` (no system site packages) with
+    ``requirements`` pip-installed from the package registry; returns its bin folder."""
+    import venv
+    venv.EnvBuilder(with_pip=True, system_site_packages=False, clear=True).create(path)
+    bin_dir = Path(path) / "bin"
+    if requirements:
+        run_checked([str(bin_dir / "python"), "-m", "pip", "install", "--quiet", "--disable-pip-version-check",
+                     *requirements])
+    return bin_dir
+
+
+def site_packages(bin_dir):
+    """The site-packages folder of the venv whose bin folder is ``bin_dir``."""
+    command = [str(bin_dir / "python"), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]
+    return Path(run_checked(command).stdout.strip())
+
+
+# -- pixels of the viewer's pictures ----------------------------------------------------
+
+def red_mask(pixels):
+    """The key cubes' red."""
+    r, g, b = (pixels[..., i].astype(int) for i in range(3))
+    return (r > 70) & (r > 2.5 * g) & (r > 2.5 * b)
+
+
+def dark_mask(pixels):
+    """Dark grey or black and not red: sample cubes, their edges, the path."""
+    channels = pixels.astype(int)
+    return (channels.max(axis=-1) < 110) & (np.ptp(channels, axis=-1) < 30)
+
+
+def blue_mask(pixels):
+    """The moving cube's blue."""
+    channels = pixels.astype(int)
+    return (channels[..., 2] > 150) & (channels[..., 2] > channels[..., 0] + 60)
+
+
+# -- fixtures -------------------------------------------------------------------------
 
 @pytest.fixture(scope="session")
 def egl_ctx():
@@ -36,3 +123,23 @@ def failed_image_dir():
     """Where a screenshot test saves the image it rejected, for inspection."""
     FAILED_DIR.mkdir(exist_ok=True)
     return FAILED_DIR
+
+
+@pytest.fixture(scope="session")
+def source_copy(tmp_path_factory):
+    """The checkout's files (symbolic links kept) in a temporary folder, so that
+    building a wheel or an editable install leaves no build/ or egg-info behind."""
+    copy = tmp_path_factory.mktemp("source") / "glinterp"
+    shutil.copytree(ROOT, copy, symlinks=True, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", ".hypothesis",
+        "_failed", "out", ".ci-junit.xml", "node_modules"))
+    return copy
+
+
+@pytest.fixture(scope="session")
+def wheel(source_copy, tmp_path_factory):
+    """The glinterp wheel, built from the checkout with ``python -m build --wheel``."""
+    out = tmp_path_factory.mktemp("wheels")
+    run_checked([sys.executable, "-m", "build", "--wheel", "--outdir", str(out), str(source_copy)])
+    (built,) = out.glob("glinterp-*.whl")
+    return built

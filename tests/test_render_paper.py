@@ -3,7 +3,6 @@ by what is on screen (red where the keys project, dark along the path, the
 background elsewhere) and against committed reference images."""
 
 import os
-import time
 from pathlib import Path
 
 import numpy as np
@@ -11,11 +10,14 @@ import pytest
 from PIL import Image
 
 import glinterp
-from viewer.camera import project_points
-from viewer.geometry import Settings, build_geometry
-from viewer.headless import Offscreen, render_gif, render_scene
-from viewer.renderer import Renderer, Style
-from viewer.scene import paper_scene
+from glinterp import shaders
+from glinterp.viewer.camera import project_points
+from glinterp.viewer.geometry import DEFAULT_SAMPLES, Settings, build_geometry
+from glinterp.viewer.headless import render_gif, render_scene
+from glinterp.viewer.renderer import Renderer, Style
+from glinterp.viewer.scene import paper_scene
+from glinterp.viewer.targets import FramebufferSizeError, Offscreen, framebuffer_limit
+from conftest import blue_mask, dark_mask, red_mask
 
 pytestmark = pytest.mark.gl
 
@@ -24,17 +26,6 @@ SIZE = (640, 480)
 # Set GLINTERP_UPDATE_REFERENCE=1 to rewrite the reference images (then look at them).
 UPDATE = os.environ.get("GLINTERP_UPDATE_REFERENCE") == "1"
 BACKGROUND = np.array(Style.background) * 255
-
-
-def red_mask(pixels):
-    r, g, b = (pixels[..., i].astype(int) for i in range(3))
-    return (r > 70) & (r > 2.5 * g) & (r > 2.5 * b)
-
-
-def dark_mask(pixels):
-    """Dark grey or black and not red: sample cubes, their edges, the path."""
-    channels = pixels.astype(int)
-    return (channels.max(axis=-1) < 110) & (np.ptp(channels, axis=-1) < 30)
 
 
 def background_mask(pixels):
@@ -64,7 +55,7 @@ def renderer(egl_ctx):
     renderer.release()
 
 
-def render(egl_ctx, renderer, method, samples=11, size=SIZE):
+def render(egl_ctx, renderer, method, samples=DEFAULT_SAMPLES, size=SIZE):
     pixels, camera = render_scene(egl_ctx, paper_scene(), Settings(samples, method), size=size, renderer=renderer)
     assert egl_ctx.error == "GL_NO_ERROR"
     return pixels, camera
@@ -200,21 +191,24 @@ def test_multisampled_and_plain_offscreen_targets_agree(egl_ctx, renderer):
     assert np.abs(smooth.astype(int) - plain.astype(int)).mean() < 3      # the same picture
 
 
-def test_ten_thousand_cubes_render_fast_enough_to_stay_interactive(egl_ctx, renderer):
-    geometry = build_geometry(paper_scene(), Settings(10_000))
-    _, camera = render(egl_ctx, renderer, "natural")
-    target = Offscreen(egl_ctx, SIZE)
-    start = time.perf_counter()
-    renderer.upload(geometry)
-    target.use()
-    for _ in range(3):
-        renderer.draw(camera.view_matrix(), camera.projection_matrix(SIZE[0] / SIZE[1]), SIZE)
-    pixels = target.read_rgb()
-    per_frame = (time.perf_counter() - start) / 3
-    target.release()
-    assert dark_mask(pixels).mean() > 0.02
-    print(f"10,000 cubes: {per_frame * 1000:.0f} ms per frame (upload included) on {egl_ctx.info['GL_RENDERER']}")
-    assert per_frame < 2.0   # llvmpipe on one CPU; a GPU does this in a millisecond
+def test_ten_thousand_cubes_fill_the_path(egl_ctx, renderer):
+    """The interactive case (its speed is measured in benchmarks/bench.py): 10,000
+    sample cubes, one instanced draw call, cover the path densely."""
+    few, _ = render(egl_ctx, renderer, "natural")
+    many, camera = render(egl_ctx, renderer, "natural", samples=10_000)
+    assert dark_mask(many).mean() > 0.02 and dark_mask(many).sum() > 1.5 * dark_mask(few).sum()
+    vp = view_projection(camera, SIZE)
+    for pixel in project_points(glinterp.paper_interpolator().positions(101)[5:-5], vp, SIZE):
+        assert not neighbourhood(background_mask(many), pixel, 1).any()
+
+
+def test_offscreen_refuses_a_size_beyond_the_context_limits(egl_ctx):
+    width, height = framebuffer_limit(egl_ctx)
+    assert width >= 1024 and height >= 768
+    for size in ((width + 1, 8), (8, height + 1), (0, 8)):
+        with pytest.raises(FramebufferSizeError, match=f"at most {width}x{height}"):
+            Offscreen(egl_ctx, size)
+    assert egl_ctx.error == "GL_NO_ERROR"
 
 
 def test_gif_shows_the_cube_moving_along_the_curve(egl_ctx, tmp_path):
@@ -225,19 +219,17 @@ def test_gif_shows_the_cube_moving_along_the_curve(egl_ctx, tmp_path):
     centres = []
     for index in (0, 5):
         gif.seek(index)
-        frame = np.asarray(gif.convert("RGB")).astype(int)
-        blue = (frame[..., 2] > 150) & (frame[..., 2] > frame[..., 0] + 60)
-        rows, columns = np.nonzero(blue)
+        rows, columns = np.nonzero(blue_mask(np.asarray(gif.convert("RGB"))))
         assert len(rows) > 20
         centres.append((columns.mean(), rows.mean()))
     assert centres[0][0] < 160 < centres[1][0]    # from the left key to the right one
 
 
 def test_shaders_load_by_name_and_reject_unknown_ones():
-    import shaders
     assert "#version 330 core" in shaders.load("cube.vert")
     assert "in mat4 in_model" in shaders.load("cube.vert")
     with pytest.raises(FileNotFoundError, match="cube.frag"):
         shaders.load("nope.vert")
     with pytest.raises(ValueError, match="plain file name"):
         shaders.load("../viewer/cli.py")
+    assert shaders.load("line.frag") == (Path(shaders.__file__).parent / "line.frag").read_text()

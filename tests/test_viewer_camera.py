@@ -8,7 +8,7 @@ from hypothesis import given, settings, strategies as st
 from pyrr import matrix44
 
 import glinterp
-from viewer.camera import MIN_STANDOFF, OrbitCamera, from_pyrr, look_at_matrix, perspective_matrix, project_points
+from glinterp.viewer.camera import DEFAULT_AZIMUTH, DEFAULT_ELEVATION, MIN_STANDOFF, OrbitCamera, from_pyrr, look_at_matrix, perspective_matrix, project_points
 
 coordinate = st.floats(-50, 50, allow_nan=False)
 point = st.tuples(coordinate, coordinate, coordinate).map(np.array)
@@ -107,7 +107,7 @@ def test_default_view_shows_the_first_key_on_the_left_as_in_the_paper():
 def test_orbit_keeps_distance_and_target_zoom_and_pan_move_as_expected():
     camera = OrbitCamera()
     camera.frame(np.array([[0, 0, 0], [1, 1, 1.0]]), 1.0)
-    eye_before, target_before, distance = camera.eye(), camera.target.copy(), camera.distance
+    eye_before, distance = camera.eye(), camera.distance
     camera.orbit(100, 40)
     assert np.linalg.norm(camera.eye() - camera.target) == pytest.approx(distance)
     assert not np.allclose(camera.eye(), eye_before)
@@ -119,5 +119,16 @@ def test_orbit_keeps_distance_and_target_zoom_and_pan_move_as_expected():
     camera.pan(10, 0, 500)
     moved = camera.target - before
     assert abs(moved @ camera.direction()) < 1e-12 and np.linalg.norm(moved) > 0
-    camera.reset()
-    assert np.allclose(camera.target, target_before) and camera.distance == pytest.approx(distance)
+
+
+def test_home_restores_the_default_direction_and_frames_the_points_again():
+    points = np.array([[0, 0, 0], [1, 1, 1.0]])
+    framed = OrbitCamera()
+    framed.frame(points, 1.0)
+    camera = OrbitCamera()
+    camera.orbit(100, 40)
+    camera.zoom(3)
+    camera.pan(10, 5, 500)
+    camera.home(points, 1.0)
+    assert (camera.azimuth, camera.elevation) == (DEFAULT_AZIMUTH, DEFAULT_ELEVATION)
+    assert np.allclose(camera.target, framed.target) and camera.distance == pytest.approx(framed.distance)

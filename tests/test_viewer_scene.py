@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import glinterp
-from viewer.geometry import Settings, build_geometry, cube_corners
-from viewer.scene import SceneError, SceneWatcher, load_scene, paper_scene, scene_from_interpolators
-from viewer.window import next_sample_count
+from glinterp.viewer.app import next_sample_count
+from glinterp.viewer.geometry import MAX_SAMPLES, Settings, build_geometry, cube_corners
+from glinterp.viewer.scene import SceneError, SceneWatcher, load_scene, paper_scene, scene_from_interpolators
 
 TWO_KEYS = """
 import glinterp
@@ -52,7 +52,8 @@ def test_scene_collects_interpolators_in_definition_order_and_splits_camera_path
     ("syntax.py", "def (:\n", "raised SyntaxError"),
     ("empty.py", "x = 1\n", "defines no glinterp.Interpolator"),
     ("nokeys.py", "import glinterp\ni = glinterp.Interpolator()\n", "has no keys"),
-    ("badsamples.py", TWO_KEYS.format(name="a", x=0) + "samples = 1\n", "samples must be an integer >= 2"),
+    ("badsamples.py", TWO_KEYS.format(name="a", x=0) + "samples = 1\n", "samples must be an integer 2 .. 1,000,000"),
+    ("cubesize.py", TWO_KEYS.format(name="a", x=0) + "cube_size = float('inf')\n", "cube_size must be a positive"),
 ])
 def test_bad_scenes_raise_a_clear_scene_error(tmp_path, name, text, message):
     path = tmp_path / name
@@ -174,3 +175,51 @@ def test_sample_count_steps():
     assert next_sample_count(11, +1) == 12 and next_sample_count(11, -1) == 10
     assert next_sample_count(2, -1) == 2
     assert next_sample_count(1000, +1) == 1250 and next_sample_count(1250, -1) == 1000
+    assert next_sample_count(MAX_SAMPLES - 1, +1) == MAX_SAMPLES == next_sample_count(MAX_SAMPLES, +1)
+
+
+def test_scene_errors_are_glinterp_errors_and_non_interpolators_type_errors():
+    assert issubclass(SceneError, glinterp.GlinterpError)
+    with pytest.raises(TypeError, match="expected glinterp.Interpolator objects, got int 3"):
+        scene_from_interpolators([glinterp.paper_interpolator(), 3])
+
+
+@pytest.mark.parametrize("changes, error, message", [
+    (dict(samples=1), glinterp.GlinterpError, "samples must be 2 .. 1,000,000, got 1"),
+    (dict(samples=MAX_SAMPLES + 1), glinterp.GlinterpError, "samples must be 2 .. 1,000,000"),
+    (dict(samples=2.5), TypeError, "samples must be an integer, got float 2.5"),
+    (dict(samples=True), TypeError, "samples must be an integer, got bool"),
+    (dict(method="spline"), glinterp.GlinterpError, "method must be one of natural, cardinal"),
+    (dict(method=3), TypeError, "method must be a string"),
+    (dict(tension=float("inf")), glinterp.GlinterpError, "tension must be finite"),
+    (dict(tension=False), TypeError, "tension must be a number, got bool"),
+])
+def test_settings_reject_bad_values_and_types(changes, error, message):
+    with pytest.raises(error, match=message):
+        Settings(**changes)
+
+
+def test_settings_keep_good_values_as_plain_numbers():
+    settings = Settings(np.int64(40), "bezier", np.float32(0.5))
+    assert (settings.samples, settings.method, settings.tension) == (40, "bezier", 0.5)
+    assert type(settings.samples) is int and type(settings.tension) is float
+
+
+def test_a_tension_the_curve_cannot_take_raises_but_a_method_it_cannot_take_is_noted(monkeypatch):
+    """The tension is the user's own error; a method is a request some objects may not meet."""
+    three = glinterp.Interpolator("natural", keys=glinterp.paper_interpolator().keys[:3])
+    four = glinterp.paper_interpolator("cardinal")
+    real_copy = glinterp.Interpolator.copy
+
+    def copy(self, **changes):
+        if changes.get("tension") == 123.0:
+            raise glinterp.GlinterpError("tension 123.0 overflows")
+        return real_copy(self, **changes)
+
+    monkeypatch.setattr(glinterp.Interpolator, "copy", copy)
+    for interp, settings in ((four, Settings(11, tension=123.0)),
+                             (glinterp.paper_interpolator("natural"), Settings(11, "cardinal", 123.0))):
+        with pytest.raises(glinterp.GlinterpError, match="tension 123.0 overflows"):
+            build_geometry(scene_from_interpolators([interp]), settings)
+    geometry = build_geometry(scene_from_interpolators([three]), Settings(11, "cardinal", 123.0))
+    assert geometry.objects == [three] and "keeps method 'natural'" in geometry.notes[0]

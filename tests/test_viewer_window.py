@@ -1,30 +1,36 @@
 """The real glfw window under Xvfb (pytest-xvfb provides the display).
 
-The main test runs the window in a child process (this very file run as a
-script), a clean process as a user's: it opens the viewer, renders frames,
-sends keys and mouse events through the very callbacks glfw calls, saves
-screenshots and reports what happened as JSON; the test checks it all and
-reads the screenshots back. A second test opens the window inside the pytest
-process, next to the session's EGL context: with Mesa, glXMakeCurrent fails
+The first tests share one child process (this very file run as a script), a
+clean process as a user's: it opens the viewer on a live scene file and runs
+a list of steps - keys, mouse, resize, minimize, live reload, play - through
+the very callbacks glfw calls, each step recording what it saw (or its
+error) in a JSON report. Each test checks one step, so one failure does not
+hide the others. The other tests open the window inside the pytest process,
+next to the session's EGL context: with Mesa, glXMakeCurrent fails
 (BadAccess, aborting the process) while an EGL context is current, so the
 viewer takes it off the thread for the window's lifetime and restores it.
 """
 
+import io
 import json
 import os
 import subprocess
 import sys
 import textwrap
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
 
+from conftest import blue_mask, child_env, dark_mask, gl_unavailable, red_mask
+
 pytestmark = pytest.mark.gl
 
 WINDOW_UNAVAILABLE = 3
+SIZE = (640, 480)
 SCENE = """
 import glinterp
 cube = glinterp.paper_interpolator()
@@ -37,210 +43,288 @@ if moved:
 """
 
 
-def drive_window(out):
-    """The child: open the viewer on a live scene and exercise it."""
-    import io
-    import glfw
-    from viewer.geometry import Settings
-    from viewer.scene import SceneWatcher
-    from viewer.window import Viewer, WindowUnavailable
-    out = Path(out)
-    scene_path = out / "live.py"
-    scene_path.write_text(SCENE.format(moved=False))
-    messages = io.StringIO()
-    watcher = SceneWatcher(scene_path, interval=0.05)
-    try:
-        viewer = Viewer(watcher.scene, Settings(11), size=(640, 480), watcher=watcher,
-                        screenshot_dir=out, stream=messages)
-    except WindowUnavailable as exc:
-        print(exc, file=sys.stderr)
-        sys.exit(WINDOW_UNAVAILABLE)
-    window, report = viewer.window, {}
+# -- the child process -------------------------------------------------------------------
 
-    def key(name, action=glfw.PRESS, mods=0):
+class Driver:
+    """Drives one viewer window through the steps below, in order."""
+
+    def __init__(self, out):
+        import glfw
+        from glinterp.viewer.geometry import Settings
+        from glinterp.viewer.scene import SceneWatcher
+        from glinterp.viewer.window import Viewer, WindowUnavailable
+        self.glfw, self.out = glfw, Path(out)
+        self.scene_path = self.out / "live.py"
+        self.scene_path.write_text(SCENE.format(moved=False))
+        self.messages = io.StringIO()
+        watcher = SceneWatcher(self.scene_path, interval=0.05)
+        try:
+            self.viewer = Viewer(watcher.scene, Settings(11), size=SIZE, watcher=watcher,
+                                 screenshot_dir=self.out, stream=self.messages)
+        except WindowUnavailable as exc:
+            print(exc, file=sys.stderr)
+            sys.exit(WINDOW_UNAVAILABLE)
+        self.app, self.window = self.viewer.app, self.viewer.window
+
+    def key(self, name, action=None, mods=0):
+        glfw = self.glfw
         code = getattr(glfw, f"KEY_{name}")
-        viewer.on_key(window, code, glfw.get_key_scancode(code), action, mods)
+        self.viewer.on_key(self.window, code, glfw.get_key_scancode(code),
+                           glfw.PRESS if action is None else action, mods)
 
-    def frames(count):
-        return viewer.run(max_frames=viewer.frames + count)
+    def frames(self, count):
+        return self.viewer.run(max_frames=self.viewer.frames + count)
 
-    def title():
-        return glfw.get_window_title(window) if hasattr(glfw, "get_window_title") else viewer.title()
+    def title(self):
+        glfw = self.glfw
+        return glfw.get_window_title(self.window) if hasattr(glfw, "get_window_title") else self.viewer.title()
 
-    frames(3)
-    report["first_title"] = title()
-    report["framebuffer"] = list(viewer.framebuffer_size)
-    key("3")                                  # bezier
-    key("EQUAL"); key("EQUAL", glfw.REPEAT)    # 13 samples
-    key("EQUAL", glfw.RELEASE)                # releases do nothing
-    frames(2)
-    report["title"] = title()
-    report["samples"] = viewer.settings.samples
-    report["method"] = viewer.method
-    key("S")
-    view, projection = viewer.matrices()
-    report["view_projection"] = (projection @ view).tolist()
-    report["view"], report["projection"] = view.tolist(), projection.tolist()
+    def shot(self):
+        """S, and the path of the screenshot it saved."""
+        before = set(self.out.glob("glinterp-*.png"))
+        self.key("S")
+        (path,) = set(self.out.glob("glinterp-*.png")) - before
+        return str(path)
 
-    key("M")                                  # bezier -> geodesic
-    key("RIGHT_BRACKET"); key("RIGHT_BRACKET")
-    report["after_m"], report["tension"] = viewer.method, viewer.tension
+    # -- steps: each returns what it saw ------------------------------------------
 
-    # Mouse: a left drag orbits, the wheel zooms.
-    azimuth, elevation, distance = viewer.camera.azimuth, viewer.camera.elevation, viewer.camera.distance
-    glfw.set_cursor_pos(window, 100, 100)
-    viewer.on_mouse_button(window, glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
-    viewer.on_cursor_pos(window, 160, 100)
-    viewer.on_mouse_button(window, glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
-    viewer.on_scroll(window, 0, 2)
-    report["orbited"] = viewer.camera.azimuth != azimuth
-    report["zoomed"] = viewer.camera.distance < distance
-    key("R")
-    # R frames the current curves again from the default direction.
-    report["reset"] = (viewer.camera.azimuth, viewer.camera.elevation) == (azimuth, elevation)
+    def step_open(self):
+        self.frames(3)
+        return dict(title=self.title(), framebuffer=list(self.viewer.target.size))
 
-    # Resize: the real window, the real framebuffer-size callback.
-    glfw.set_window_size(window, 500, 400)
-    for _ in range(50):
-        frames(1)
-        if tuple(viewer.framebuffer_size) == (500, 400):
-            break
-        time.sleep(0.02)
-    report["resized"] = list(viewer.framebuffer_size)
-    key("S")
-    # Minimized: a 0 x 0 framebuffer draws nothing and does not fail.
-    viewer.on_framebuffer_size(window, 0, 0)
-    report["drew_minimized"] = viewer.draw()
-    frames(1)
-    viewer.on_framebuffer_size(window, *glfw.get_framebuffer_size(window))
+    def step_method_and_samples_keys(self):
+        glfw = self.glfw
+        self.key("3")                                       # bezier
+        self.key("EQUAL"); self.key("EQUAL", glfw.REPEAT)   # 13 samples
+        self.key("EQUAL", glfw.RELEASE)                     # releases do nothing
+        self.frames(2)
+        view, projection = self.app.matrices(self.viewer.target.size)
+        return dict(title=self.title(), samples=self.app.settings.samples, method=self.app.method,
+                    screenshot=self.shot(), view=view.tolist(), projection=projection.tolist())
 
-    # Live mode: a saved edit replaces the scene, a broken one keeps it.
-    time.sleep(0.06)
-    scene_path.write_text(SCENE.format(moved=True))
-    os.utime(scene_path, (time.time() + 5, time.time() + 5))
-    time.sleep(0.06)
-    frames(1)
-    report["reloaded_keys"] = len(viewer.scene.objects[0])
-    scene_path.write_text("raise RuntimeError('broken edit')\n")
-    os.utime(scene_path, (time.time() + 10, time.time() + 10))
-    time.sleep(0.06)
-    frames(1)
-    report["kept_keys"] = len(viewer.scene.objects[0])
+    def step_next_method_and_tension(self):
+        self.key("M")                                       # bezier -> geodesic
+        self.key("RIGHT_BRACKET"); self.key("RIGHT_BRACKET")
+        return dict(method=self.app.method, tension=self.app.tension)
 
-    # Play, then close mid-animation: run() returns 0.
-    key("SPACE")
-    viewer.frame(seconds=1.0)
-    report["playing"] = viewer.playing
-    key("S")
-    key("H")
-    key("ESCAPE")
-    report["run_after_escape"] = viewer.run()
-    report["should_close"] = bool(glfw.window_should_close(window))
-    viewer.close()
-    report["messages"] = messages.getvalue()
-    report["screenshots"] = sorted(str(p) for p in out.glob("glinterp-*.png"))
+    def step_mouse_and_reset(self):
+        glfw, viewer, camera = self.glfw, self.viewer, self.app.camera
+        azimuth, elevation, distance = camera.azimuth, camera.elevation, camera.distance
+        glfw.set_cursor_pos(self.window, 100, 100)
+        viewer.on_mouse_button(self.window, glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+        viewer.on_cursor_pos(self.window, 160, 100)
+        viewer.on_mouse_button(self.window, glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+        viewer.on_scroll(self.window, 0, 2)
+        orbited, zoomed = camera.azimuth != azimuth, camera.distance < distance
+        self.key("R")                                       # the default direction, framed again
+        return dict(orbited=orbited, zoomed=zoomed,
+                    reset=[camera.azimuth, camera.elevation] == [azimuth, elevation])
+
+    def step_resize(self):
+        self.glfw.set_window_size(self.window, 500, 400)
+        for _ in range(50):
+            self.frames(1)
+            if tuple(self.viewer.target.size) == (500, 400):
+                break
+            time.sleep(0.02)
+        return dict(framebuffer=list(self.viewer.target.size), screenshot=self.shot())
+
+    def step_minimized(self):
+        viewer = self.viewer
+        viewer.on_framebuffer_size(self.window, 0, 0)       # a 0 x 0 framebuffer draws nothing
+        drew = viewer.app.draw(viewer.target)
+        self.key("S")                                       # says why, saves nothing
+        self.frames(1)
+        viewer.on_framebuffer_size(self.window, *self.glfw.get_framebuffer_size(self.window))
+        return dict(drew=drew, messages=self.messages.getvalue())
+
+    def step_live_reload(self):
+        time.sleep(0.06)
+        self.scene_path.write_text(SCENE.format(moved=True))
+        os.utime(self.scene_path, (time.time() + 5, time.time() + 5))
+        time.sleep(0.06)
+        self.frames(1)
+        reloaded = len(self.app.scene.objects[0].keys)
+        self.scene_path.write_text("raise RuntimeError('broken edit')\n")
+        os.utime(self.scene_path, (time.time() + 10, time.time() + 10))
+        time.sleep(0.06)
+        self.frames(1)
+        return dict(reloaded_keys=reloaded, kept_keys=len(self.app.scene.objects[0].keys))
+
+    def step_play(self):
+        self.key("SPACE")
+        self.viewer.frame(seconds=1.0)
+        return dict(playing=self.app.playing, phase=self.app.phase, title=self.title(), screenshot=self.shot())
+
+    def step_help_and_escape(self):
+        self.key("H")
+        self.key("ESCAPE")
+        status = self.viewer.run()
+        should_close = bool(self.glfw.window_should_close(self.window))
+        self.viewer.close()
+        return dict(run_after_escape=status, should_close=should_close, messages=self.messages.getvalue())
+
+
+STEPS = [name for name in vars(Driver) if name.startswith("step_")]
+
+
+def drive_window(out):
+    """The child: run every step, recording each one's result or its traceback."""
+    driver, report = Driver(out), {}
+    for name in STEPS:
+        try:
+            report[name] = getattr(driver, name)()
+        except Exception:
+            report[name] = dict(error=traceback.format_exc())
     print(json.dumps(report))
 
 
-def run_child(tmp_path, *args):
-    return subprocess.run([sys.executable, __file__, *args, str(tmp_path)], capture_output=True, text=True,
-                          timeout=120, cwd=tmp_path)
+# -- the tests of the child's steps ---------------------------------------------------------
 
-
-@pytest.fixture
+@pytest.fixture(scope="module")
 def display(xvfb):
-    from conftest import gl_unavailable
     if not os.environ.get("DISPLAY"):
         gl_unavailable("no X display: install Xvfb (pytest-xvfb starts it) or run under a desktop")
     return os.environ["DISPLAY"]
 
 
-def child_report(tmp_path, *args):
-    from conftest import gl_unavailable
-    result = run_child(tmp_path, *args)
+@pytest.fixture(scope="module")
+def child(display, tmp_path_factory):
+    """The child's report and stderr, from one run of every step."""
+    out = tmp_path_factory.mktemp("window")
+    result = subprocess.run([sys.executable, __file__, str(out)], capture_output=True, text=True,
+                            timeout=180, cwd=out, env=child_env())
     if result.returncode == WINDOW_UNAVAILABLE:
         gl_unavailable(f"glfw could not open a window: {result.stderr.strip()}")
     assert result.returncode == 0, result.stderr
-    return json.loads(result.stdout.strip().splitlines()[-1]), result
+    return json.loads(result.stdout.strip().splitlines()[-1]), result.stderr
 
 
-def test_real_window_keys_mouse_resize_live_reload_and_screenshots(display, tmp_path, egl_ctx):
+def step(child, name):
+    report, _ = child
+    assert "error" not in report[name], report[name].get("error")
+    return report[name]
+
+
+def test_the_window_opens_with_the_paper_scene_and_its_title(child):
+    seen = step(child, "step_open")
+    assert seen["framebuffer"] == list(SIZE)
+    assert "natural" in seen["title"] and "11 samples" in seen["title"] and "H: help" in seen["title"]
+
+
+def test_number_and_plus_keys_change_the_method_and_the_samples(child):
+    seen = step(child, "step_method_and_samples_keys")
+    assert (seen["method"], seen["samples"]) == ("bezier", 13)
+    assert "bezier" in seen["title"] and "13 samples" in seen["title"]
+
+
+def test_the_screenshot_is_the_bezier_curve_seen_by_the_window_camera(child):
     import glinterp
-    from test_render_paper import dark_mask, red_mask
-    from viewer.camera import project_points
-    from viewer.geometry import Settings, build_geometry
-    from viewer.headless import Offscreen
-    from viewer.renderer import Renderer
-    from viewer.scene import paper_scene
-
-    report, result = child_report(tmp_path, "drive")
-    assert report["framebuffer"] == [640, 480]
-    assert "natural" in report["first_title"] and "11 samples" in report["first_title"]
-    assert "H: help" in report["first_title"]
-    assert (report["method"], report["samples"]) == ("bezier", 13)
-    assert "bezier" in report["title"] and "13 samples" in report["title"]
-    assert report["after_m"] == "geodesic" and report["tension"] == pytest.approx(0.2)
-    assert report["orbited"] and report["zoomed"] and report["reset"]
-    assert report["resized"] == [500, 400]
-    assert report["drew_minimized"] is False
-    assert report["reloaded_keys"] == 3 and report["kept_keys"] == 3
-    assert "RuntimeError: broken edit" in result.stderr and "keeping the last good scene" in result.stderr
-    assert report["playing"] and report["run_after_escape"] == 0 and report["should_close"]
-    assert "Esc, Q" in report["messages"]           # H printed the help
-    first, resized, playing = (np.asarray(Image.open(p).convert("RGB")) for p in report["screenshots"])
-    assert first.shape == (480, 640, 3) and resized.shape == (400, 500, 3)
-
-    # The screenshot shows the bezier curve: red where its keys project, dark samples.
-    vp = np.array(report["view_projection"])
+    from glinterp.viewer.camera import project_points
+    seen = step(child, "step_method_and_samples_keys")
+    first = np.asarray(Image.open(seen["screenshot"]).convert("RGB"))
+    assert first.shape == (SIZE[1], SIZE[0], 3)
+    vp = np.array(seen["projection"]) @ np.array(seen["view"])
     keys = glinterp.paper_interpolator().keys[:, :3, 3]
-    for pixel in project_points(keys[[0, -1]], vp, (640, 480)):
+    for pixel in project_points(keys[[0, -1]], vp, SIZE):
         column, row = np.round(pixel).astype(int)
         assert red_mask(first[row - 1:row + 2, column - 1:column + 2]).all()
     assert dark_mask(first).mean() > 0.02
-    # ... and it is the headless renderer's picture with the same camera: one renderer.
-    renderer, target = Renderer(egl_ctx), Offscreen(egl_ctx, (640, 480))
-    renderer.upload(build_geometry(paper_scene(), Settings(13, "bezier")))
-    target.use()
-    renderer.draw(np.array(report["view"]), np.array(report["projection"]), (640, 480))
-    headless = target.read_rgb()
-    target.release()
-    renderer.release()
+    assert blue_mask(first).sum() == 0           # no moving cube before play
+
+
+def test_the_window_shows_the_headless_picture_for_the_same_camera(child, egl_ctx):
+    """One app, two backends: the window's screenshot and an offscreen render agree."""
+    from glinterp.viewer.geometry import Settings
+    from glinterp.viewer.headless import render_scene
+    from glinterp.viewer.scene import paper_scene
+
+    class Fixed:
+        def __init__(self, view, projection):
+            self._view, self._projection = np.array(view), np.array(projection)
+
+        def view_matrix(self):
+            return self._view
+
+        def projection_matrix(self, aspect):
+            return self._projection
+
+    seen = step(child, "step_method_and_samples_keys")
+    first = np.asarray(Image.open(seen["screenshot"]).convert("RGB"))
+    headless, _ = render_scene(egl_ctx, paper_scene(), Settings(13, "bezier"), size=SIZE,
+                               camera=Fixed(seen["view"], seen["projection"]))
     difference = np.abs(headless.astype(int) - first.astype(int)).max(axis=-1)
     assert difference.mean() < 3 and (difference > 48).mean() < 0.01
-    # The moving cube (blue) shows while playing, and only then.
-    def blue(image):
-        image = image.astype(int)
-        return ((image[..., 2] > 150) & (image[..., 2] > image[..., 0] + 60)).sum()
-    assert blue(playing) > 50 and blue(first) == 0
+
+
+def test_m_steps_to_the_next_method_and_brackets_change_the_tension(child):
+    seen = step(child, "step_next_method_and_tension")
+    assert seen["method"] == "geodesic" and seen["tension"] == pytest.approx(0.2)
+
+
+def test_mouse_orbits_and_zooms_and_r_resets_the_direction(child):
+    seen = step(child, "step_mouse_and_reset")
+    assert seen["orbited"] and seen["zoomed"] and seen["reset"]
+
+
+def test_the_picture_follows_a_resize(child):
+    seen = step(child, "step_resize")
+    assert seen["framebuffer"] == [500, 400]
+    assert np.asarray(Image.open(seen["screenshot"])).shape[:2] == (400, 500)
+
+
+def test_a_minimized_window_draws_nothing_and_s_explains(child):
+    seen = step(child, "step_minimized")
+    assert seen["drew"] is False
+    assert "the window is minimized: no screenshot" in seen["messages"]
+
+
+def test_a_saved_scene_reloads_and_a_broken_edit_keeps_the_last_one(child):
+    seen = step(child, "step_live_reload")
+    assert seen["reloaded_keys"] == 3 and seen["kept_keys"] == 3
+    _, stderr = child
+    assert "RuntimeError: broken edit" in stderr and "keeping the last good scene" in stderr
+
+
+def test_space_plays_the_moving_cube(child):
+    seen = step(child, "step_play")
+    assert seen["playing"] and seen["phase"] == pytest.approx(1.0 / 4.0) and "playing" in seen["title"]
+    assert blue_mask(np.asarray(Image.open(seen["screenshot"]).convert("RGB"))).sum() > 50
+
+
+def test_h_prints_the_help_and_escape_closes(child):
+    seen = step(child, "step_help_and_escape")
+    assert seen["run_after_escape"] == 0 and seen["should_close"]
+    assert "Esc, Q" in seen["messages"]
+
+
+# -- windows in this process ----------------------------------------------------------------
+
+def open_viewer(scene, settings=None, **options):
+    from glinterp.viewer.geometry import Settings
+    from glinterp.viewer.window import Viewer, WindowUnavailable
+    try:
+        return Viewer(scene, settings or Settings(), visible=False, **options)
+    except WindowUnavailable as exc:
+        gl_unavailable(f"glfw could not open a window: {exc}")
 
 
 def test_window_in_the_same_process_as_the_egl_context_and_egl_keeps_working(display, egl_ctx, tmp_path):
     import glfw
-    from conftest import gl_unavailable
-    from test_render_paper import dark_mask, red_mask
-    from viewer.geometry import Settings
-    from viewer.headless import render_scene
-    from viewer.scene import paper_scene
-    from viewer.window import Viewer, WindowUnavailable
+    from glinterp.viewer.geometry import Settings
+    from glinterp.viewer.headless import render_scene
+    from glinterp.viewer.scene import paper_scene
 
     before, _ = render_scene(egl_ctx, paper_scene(), Settings(11), size=(320, 240))
-    try:
-        viewer = Viewer(paper_scene(), Settings(11), size=(320, 240), screenshot_dir=tmp_path, visible=False)
-    except WindowUnavailable as exc:
-        gl_unavailable(f"glfw could not open a window: {exc}")
+    viewer = open_viewer(paper_scene(), Settings(11), size=(320, 240), screenshot_dir=tmp_path)
     try:
         viewer.run(max_frames=2)
         viewer.on_key(viewer.window, glfw.KEY_2, 0, glfw.PRESS, 0)      # cardinal
         viewer.on_key(viewer.window, glfw.KEY_MINUS, 0, glfw.PRESS, 0)
         viewer.run(max_frames=4)
-        assert (viewer.method, viewer.settings.samples) == ("cardinal", 10)
+        assert (viewer.app.method, viewer.app.settings.samples) == ("cardinal", 10)
         shot = viewer.screenshot()
         assert red_mask(shot).sum() > 100 and dark_mask(shot).sum() > 100
-        # Minimized: S explains instead of failing inside the glfw callback.
-        viewer.on_framebuffer_size(viewer.window, 0, 0)
-        viewer.on_key(viewer.window, glfw.KEY_S, 0, glfw.PRESS, 0)
-        viewer.frame()
-        assert list(tmp_path.glob("*.png")) == []
     finally:
         viewer.close()
     after, _ = render_scene(egl_ctx, paper_scene(), Settings(11), size=(320, 240))
@@ -248,51 +332,49 @@ def test_window_in_the_same_process_as_the_egl_context_and_egl_keeps_working(dis
     assert np.array_equal(before, after)
 
 
-def test_c_flies_the_camera_along_the_scenes_camera_path(display, tmp_path):
+def test_c_flies_the_camera_along_the_scenes_camera_path(display):
     import glfw
-    from conftest import gl_unavailable
-    from viewer.geometry import Settings
-    from viewer.scene import load_scene
-    from viewer.window import FLIGHT_SECONDS, Viewer, WindowUnavailable
+    from glinterp.viewer.app import FLIGHT_SECONDS
+    from glinterp.viewer.geometry import Settings
+    from glinterp.viewer.scene import load_scene
 
     scene = load_scene(Path(__file__).parents[1] / "examples" / "scenes" / "camera_flythrough.py")
     path = scene.camera_paths[0]
-    messages = __import__("io").StringIO()
+    viewer = open_viewer(scene, Settings(21), size=(320, 240), stream=io.StringIO())
+    size = viewer.target.size
     try:
-        viewer = Viewer(scene, Settings(21), size=(320, 240), visible=False, stream=messages)
-    except WindowUnavailable as exc:
-        gl_unavailable(f"glfw could not open a window: {exc}")
-    try:
-        orbit_view = viewer.matrices()[0]
+        orbit_view = viewer.app.matrices(size)[0]
         viewer.on_key(viewer.window, glfw.KEY_C, 0, glfw.PRESS, 0)
-        assert viewer.flying and "flying" in viewer.title()
+        assert viewer.app.flying and "flying" in viewer.title()
         viewer.frame(seconds=FLIGHT_SECONDS / 2)
         start, end = path.domain
-        view = viewer.matrices()[0]
+        view = viewer.app.matrices(size)[0]
         assert np.allclose(view, path.IgluLookAt(start + 0.5 * (end - start)))
         assert not np.allclose(view, orbit_view)
         viewer.frame(seconds=FLIGHT_SECONDS)            # the flight ends, the orbit camera is back
-        assert not viewer.flying and np.allclose(viewer.matrices()[0], orbit_view)
+        assert not viewer.app.flying and np.allclose(viewer.app.matrices(size)[0], orbit_view)
+        assert "flying" not in viewer.title()
     finally:
         viewer.close()
 
 
 def test_c_without_a_camera_path_says_how_to_make_one(display):
     import glfw
-    import io
-    from conftest import gl_unavailable
-    from viewer.scene import paper_scene
-    from viewer.window import Viewer, WindowUnavailable
+    from glinterp.viewer.scene import paper_scene
     messages = io.StringIO()
-    try:
-        viewer = Viewer(paper_scene(), size=(160, 120), visible=False, stream=messages)
-    except WindowUnavailable as exc:
-        gl_unavailable(f"glfw could not open a window: {exc}")
+    viewer = open_viewer(paper_scene(), size=(160, 120), stream=messages)
     try:
         viewer.on_key(viewer.window, glfw.KEY_C, 0, glfw.PRESS, 0)
-        assert not viewer.flying and "IgluLookAt" in messages.getvalue()
+        assert not viewer.app.flying and "IgluLookAt" in messages.getvalue()
     finally:
         viewer.close()
+
+
+def test_a_window_larger_than_the_gl_can_draw_is_refused(display):
+    from glinterp.viewer.scene import paper_scene
+    from glinterp.viewer.targets import FramebufferSizeError
+    with pytest.raises(FramebufferSizeError, match=r"20000x100 pixels is more than .* at most"):
+        open_viewer(paper_scene(), size=(20000, 100))
 
 
 def test_glinterp_show_opens_and_closes_the_window(display, tmp_path):
@@ -300,12 +382,34 @@ def test_glinterp_show_opens_and_closes_the_window(display, tmp_path):
         import glinterp
         interp = glinterp.paper_interpolator("cardinal")
         print("status", glinterp.show(interp, samples=5, max_frames=3))
-        """)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+        """)], capture_output=True, text=True, timeout=120, cwd=tmp_path, env=child_env())
     if "cannot open" in result.stderr or "WindowUnavailable" in result.stderr:
-        from conftest import gl_unavailable
         gl_unavailable(f"glfw could not open a window: {result.stderr.strip()[-300:]}")
     assert result.returncode == 0, result.stderr
     assert "status 0" in result.stdout
+
+
+@pytest.mark.parametrize("options, error, message", [
+    (dict(samples="many"), TypeError, "samples must be an integer"),
+    (dict(samples=1), "GlinterpError", "samples must be 2 .. 1,000,000"),
+    (dict(method="spline"), "GlinterpError", "method must be one of"),
+    (dict(tension=float("nan")), "GlinterpError", "tension must be finite"),
+    (dict(tension="0.5"), TypeError, "tension must be a number"),
+    (dict(size=(640,)), TypeError, "size must be"),
+    (dict(size=(0, 480)), "GlinterpError", "size must be positive"),
+    (dict(max_frames=True), TypeError, "max_frames must be an integer"),
+])
+def test_show_rejects_bad_options_before_opening_a_window(options, error, message):
+    import glinterp
+    error = getattr(glinterp, error) if isinstance(error, str) else error
+    with pytest.raises(error, match=message):
+        glinterp.show(glinterp.paper_interpolator(), **options)
+
+
+def test_show_rejects_what_is_not_an_interpolator():
+    import glinterp
+    with pytest.raises(TypeError, match="expected glinterp.Interpolator objects, got str"):
+        glinterp.show("paper")
 
 
 if __name__ == "__main__":

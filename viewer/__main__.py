@@ -1,4 +1,4 @@
-"""``python -m viewer``: the same command line as ``glinterp`` (``view`` by default)."""
+"""``python -m glinterp.viewer``: the same command line as ``glinterp`` (``view`` by default)."""
 
 import sys
 

@@ -7,7 +7,10 @@ converted once, here, by :func:`from_pyrr`; nothing else touches pyrr's layout.
 """
 
 import numpy as np
-from pyrr import matrix44
+
+from .dependencies import require
+
+matrix44 = require("pyrr.matrix44")
 
 __all__ = ["OrbitCamera", "from_pyrr", "look_at_matrix", "perspective_matrix", "project_points"]
 
@@ -78,7 +81,6 @@ class OrbitCamera:
         self.azimuth = DEFAULT_AZIMUTH
         self.elevation = DEFAULT_ELEVATION
         self.scene_radius = 1.0
-        self._home = None
 
     # -- where the camera is ----------------------------------------------------
 
@@ -140,20 +142,11 @@ class OrbitCamera:
         # stay in front of the near plane: keep a standoff from the nearest one.
         standoff = along.max() + MIN_STANDOFF * self.scene_radius
         self.distance = float(max(needed.max(), standoff, 1e-3))
-        self._home = (self.target.copy(), self.distance, self.azimuth, self.elevation)
 
     def home(self, points, aspect):
         """The default view direction, framing ``points`` (the viewer's R key)."""
         self.azimuth, self.elevation = DEFAULT_AZIMUTH, DEFAULT_ELEVATION
         self.frame(points, aspect)
-
-    def reset(self):
-        """Back to the view of the last :meth:`frame` (or the defaults)."""
-        if self._home is None:
-            self.azimuth, self.elevation = DEFAULT_AZIMUTH, DEFAULT_ELEVATION
-            return
-        target, self.distance, self.azimuth, self.elevation = self._home
-        self.target = target.copy()
 
     # -- mouse -----------------------------------------------------------------
 

@@ -2,28 +2,45 @@
 
 ``glinterp view [SCENE]`` opens the live viewer (the default subcommand);
 ``glinterp render OUT.png`` renders the same picture headless through EGL.
-Exit status: 0 success, 2 bad arguments, a bad scene, or no display / EGL.
+Exit status: 0 success, 2 bad arguments, a bad scene or output, a missing
+``viewer`` extra, or no display / EGL; every error is one line on stderr.
 """
 
 import argparse
+import errno
 import math
+import os
 import sys
 from pathlib import Path
 
 import glinterp
 
-from .geometry import Settings
-from .scene import PAPER_SAMPLES, SceneError, SceneWatcher, load_scene, paper_scene
+from .dependencies import MissingExtraError, require, require_viewer_extra
+from .geometry import DEFAULT_SAMPLES, MAX_SAMPLES, Settings
+from .scene import SceneError, SceneWatcher, load_scene, paper_scene
 
 __all__ = ["main", "build_parser"]
 
 DEFAULT_SIZE = (1024, 768)
-MAX_SIDE = 16384
-MAX_SAMPLES = 1_000_000
+# X11 window coordinates are signed 16-bit: a larger window aborts the process
+# (BadValue) at its first frame. The GL implementation's own, usually smaller,
+# limit is checked once its context exists.
+MAX_SIDE = 32767
+
+
+class OutputError(ValueError):
+    """OUT cannot be written; the message says why."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with errors as one line (the usage is one ``--help`` away)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def parse_size(text):
-    """``"WxH"`` -> (W, H), both 1 .. 16384 (argparse type)."""
+    """``"WxH"`` -> (W, H), both 1 .. 32767 (argparse type); the GL's own limit is checked later."""
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
         raise argparse.ArgumentTypeError(f"must be WIDTHxHEIGHT in pixels, e.g. 1024x768, got {text!r}")
@@ -59,7 +76,7 @@ def _add_settings(parser):
     parser.add_argument("--method", choices=glinterp.METHODS,
                         help="interpolation method for every curve (default: each scene's own; natural for the paper)")
     parser.add_argument("--samples", type=parse_samples,
-                        help=f"samples per curve (default: the scene's `samples`, else {PAPER_SAMPLES} as in the paper)")
+                        help=f"samples per curve (default: the scene's `samples`, else {DEFAULT_SAMPLES} as in the paper)")
     parser.add_argument("--tension", type=parse_tension, help="cardinal-spline tension c (0: Catmull-Rom)")
     parser.add_argument("--size", type=parse_size, default=DEFAULT_SIZE, metavar="WxH",
                         help="picture / window size in pixels (default 1024x768)")
@@ -67,11 +84,11 @@ def _add_settings(parser):
 
 def build_parser():
     """The argument parser of ``glinterp`` (subcommands ``view`` and ``render``)."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="glinterp",
         description="View or render SE(3) keyframe interpolation: red key cubes, dark interpolated "
                     "cubes and the path, as in Garpestad (2009).")
-    commands = parser.add_subparsers(dest="command", metavar="{view,render}")
+    commands = parser.add_subparsers(dest="command", metavar="{view,render}", parser_class=_Parser)
     view = commands.add_parser("view", help="open the live viewer window (default)",
                                description="Open the live viewer. SCENE is a Python file building "
                                            "glinterp.Interpolator objects; it is re-run when saved. "
@@ -83,7 +100,6 @@ def build_parser():
     render.add_argument("out", metavar="OUT.png", help="output PNG (a .gif with --gif)")
     render.add_argument("--scene", metavar="FILE", help="scene file (.py); default: the paper's example")
     _add_settings(render)
-    render.set_defaults(subparser=render)
     render.add_argument("--gif", action="store_true",
                         help="write an animated GIF of a cube moving along each curve instead (OUT must end in .gif)")
     return parser
@@ -96,13 +112,14 @@ def main(argv=None):
     if not argv or argv[0] not in ("view", "render", "-h", "--help"):
         argv = ["view", *argv]     # `glinterp [SCENE] [options]` means `glinterp view ...`
     args = parser.parse_args(argv)
-    if args.command == "render":
-        _check_output(args.subparser, args)
     try:
+        require_viewer_extra()
+        if args.command == "render":
+            _check_output(args.out, ".gif" if args.gif else ".png")
         return _view(args) if args.command == "view" else _render(args)
-    except SceneError as exc:
+    except (MissingExtraError, SceneError, OutputError) as exc:
         return _fail(str(exc))
-    except glinterp.GlinterpError as exc:   # e.g. a scene whose curves cannot be built
+    except glinterp.GlinterpError as exc:   # a bad setting, as Settings reports it
         return _fail(f"cannot draw the scene: {exc}")
     except KeyboardInterrupt:
         return 130
@@ -113,32 +130,56 @@ def _fail(message):
     return 2
 
 
-def _check_output(parser, args):
-    out = Path(args.out)
-    wanted = ".gif" if args.gif else ".png"
-    if out.suffix.lower() != wanted:
-        parser.error(f"OUT.png must end in {wanted}{' with --gif' if args.gif else ''}, got {args.out!r}")
-    if not out.parent.is_dir():
-        parser.error(f"the folder of OUT ({out.parent}) does not exist")
+def _check_output(out, suffix):
+    """Fail before rendering on an OUT that cannot be written, leaving any existing file as it is."""
+    path = Path(out)
+    if path.is_dir() or out.endswith(("/", os.sep)):
+        raise OutputError(f"OUT {out} is a folder: give a file name, e.g. {path / ('out' + suffix)}")
+    if path.suffix.lower() != suffix:
+        with_gif = " with --gif" if suffix == ".gif" else ""
+        raise OutputError(f"OUT must end in {suffix}{with_gif}, got {out!r}")
+    folder = path.parent
+    if not folder.exists():
+        raise OutputError(f"the folder of OUT ({folder}) does not exist")
+    if not folder.is_dir():
+        raise OutputError(f"the folder of OUT ({folder}) is not a folder")
+    existed = path.exists()
+    try:   # what saving will do, without truncating a file that is there
+        descriptor = os.open(path, os.O_WRONLY | (0 if existed else os.O_CREAT | os.O_EXCL), 0o666)
+    except OSError as exc:
+        raise OutputError(_write_error(path, exc)) from None
+    os.close(descriptor)
+    if not existed:
+        path.unlink()
+
+
+def _write_error(path, exc):
+    reason = exc.strerror or str(exc)
+    if exc.errno == errno.ENOENT:   # the folder is there but refuses new files (/proc, ...)
+        return f"cannot write OUT {path}: its folder {path.parent} does not take new files ({reason})"
+    return f"cannot write OUT {path}: {reason}"
 
 
 def _settings(args, scene):
-    return Settings(samples=args.samples or scene.samples or PAPER_SAMPLES, method=args.method,
+    return Settings(samples=args.samples or scene.samples or DEFAULT_SAMPLES, method=args.method,
                     tension=args.tension)
 
 
 def _view(args):
-    from .geometry import build_geometry
+    from .app import scene_geometry
+    from .targets import FramebufferSizeError
     from .window import Viewer, WindowUnavailable
     watcher = SceneWatcher(args.scene) if args.scene else None
     scene = watcher.scene if watcher else paper_scene()
     settings = _settings(args, scene)
-    build_geometry(scene, settings)   # a scene that cannot be drawn fails here, before any window
+    scene_geometry(scene, settings)   # a scene that cannot be drawn fails here, before any window
     try:
         viewer = Viewer(scene, settings, size=args.size, watcher=watcher)
     except WindowUnavailable as exc:
         return _fail(f"cannot open a window: {exc}. Without a display, render headless with "
                      "`glinterp render OUT.png`")
+    except FramebufferSizeError as exc:
+        return _fail(f"--size: {exc}")
     try:
         print("glinterp: press H in the window for the keys", file=sys.stderr)
         return viewer.run()
@@ -147,8 +188,9 @@ def _view(args):
 
 
 def _render(args):
-    from PIL import Image
     from .headless import HeadlessUnavailable, create_context, render_gif, render_scene
+    from .targets import FramebufferSizeError
+    image = require("PIL.Image")
     scene = load_scene(args.scene) if args.scene else paper_scene()
     settings = _settings(args, scene)
     try:
@@ -160,7 +202,11 @@ def _render(args):
             render_gif(ctx, scene, args.out, settings, size=args.size)
         else:
             pixels, _ = render_scene(ctx, scene, settings, size=args.size)
-            Image.fromarray(pixels).save(args.out)
+            image.fromarray(pixels).save(args.out)
+    except FramebufferSizeError as exc:
+        return _fail(f"--size: {exc}")
+    except OSError as exc:   # the disk filled up, the folder went away ... while saving
+        return _fail(_write_error(Path(args.out), exc))
     finally:
         ctx.release()
     print(f"glinterp: wrote {args.out}", file=sys.stderr)

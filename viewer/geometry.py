@@ -5,13 +5,18 @@ is built once per change of scene, method, sample count or tension and then
 uploaded with one buffer write per kind of object.
 """
 
+import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
 import glinterp
 
-__all__ = ["Geometry", "Settings", "build_geometry", "cube_corners"]
+__all__ = ["DEFAULT_SAMPLES", "MAX_SAMPLES", "Geometry", "Settings", "build_geometry", "cube_corners"]
+
+DEFAULT_SAMPLES = 11                # samples per curve, as in the paper's figures
+MAX_SAMPLES = 1_000_000             # per curve: beyond, the window stops being interactive
 
 DEFAULT_CUBE_SIZE_FRACTION = 0.075  # of the key positions' bounding-box diagonal
 FALLBACK_CUBE_SIZE = 0.6            # a scene whose keys all sit at one point
@@ -21,11 +26,49 @@ MIN_CAMERA_PATH_POINTS = 100        # eye paths are drawn smooth regardless of s
 
 @dataclass(frozen=True)
 class Settings:
-    """The user's choices; ``None`` keeps what each interpolator was built with."""
+    """The user's choices; ``None`` keeps what each interpolator was built with.
 
-    samples: int = 11
+    Parameters
+    ----------
+    samples : int
+        Samples per curve, 2 .. :data:`MAX_SAMPLES`.
+    method : str, optional
+        One of ``glinterp.METHODS``, for every curve.
+    tension : float, optional
+        The cardinal tension, for every curve.
+
+    Raises
+    ------
+    TypeError
+        If a setting has the wrong type (a string for a number, a bool).
+    glinterp.GlinterpError
+        If a setting has a bad value.
+    """
+
+    samples: int = DEFAULT_SAMPLES
     method: object = None
     tension: object = None
+
+    def __post_init__(self):
+        samples = self.samples
+        if isinstance(samples, bool) or not isinstance(samples, numbers.Integral):
+            raise TypeError(f"samples must be an integer, got {type(samples).__name__} {samples!r}")
+        if not 2 <= samples <= MAX_SAMPLES:
+            raise glinterp.GlinterpError(f"samples must be 2 .. {MAX_SAMPLES:,}, got {samples}")
+        object.__setattr__(self, "samples", int(samples))
+        if self.method is not None:
+            if not isinstance(self.method, str):
+                raise TypeError(f"method must be a string, got {type(self.method).__name__} {self.method!r}")
+            if self.method not in glinterp.METHODS:
+                raise glinterp.GlinterpError(f"method must be one of {', '.join(glinterp.METHODS)}, "
+                                             f"got {self.method!r}")
+        if self.tension is not None:
+            tension = self.tension
+            if isinstance(tension, bool) or not isinstance(tension, numbers.Real):
+                raise TypeError(f"tension must be a number, got {type(tension).__name__} {tension!r}")
+            if not math.isfinite(tension):
+                raise glinterp.GlinterpError(f"tension must be finite, got {tension!r}")
+            object.__setattr__(self, "tension", float(tension))
 
 
 @dataclass
@@ -100,12 +143,17 @@ def build_geometry(scene, settings):
 
     Parameters
     ----------
-    scene : viewer.scene.Scene
+    scene : glinterp.viewer.scene.Scene
     settings : Settings
 
     Returns
     -------
     Geometry
+
+    Raises
+    ------
+    glinterp.GlinterpError
+        If a curve cannot be built or sampled (the library's message says why).
     """
     notes = []
     objects = [_configured(i, settings, notes) for i in scene.objects]
@@ -130,7 +178,12 @@ def build_geometry(scene, settings):
 
 
 def _configured(interp, settings, notes):
-    """A copy with the method/tension override applied, or the original if it cannot take it."""
+    """A copy with the method/tension overrides applied.
+
+    An interpolator that cannot take the method (cardinal with 3 keys) is noted
+    and keeps its own settings; a tension the curve cannot take is the user's
+    error and raises.
+    """
     changes = {}
     if settings.method is not None and settings.method != interp.method:
         changes["method"] = settings.method
@@ -138,13 +191,26 @@ def _configured(interp, settings, notes):
         changes["tension"] = settings.tension
     if not changes:
         return interp
-    candidate = interp.copy(**changes)
     try:
-        candidate.domain   # builds the curve: too few keys for the method fails here
+        return _built(interp.copy(**changes))
     except glinterp.GlinterpError as exc:
+        if "method" not in changes or _takes_method(interp, settings.method):
+            raise
         notes.append(f"{interp!r} keeps method {interp.method!r}: {exc}")
         return interp
-    return candidate
+
+
+def _takes_method(interp, method):
+    try:
+        _built(interp.copy(method=method))
+    except glinterp.GlinterpError:
+        return False
+    return True
+
+
+def _built(interp):
+    interp.domain   # builds the curve: too few keys, or a tension that overflows, fail here
+    return interp
 
 
 def _default_cube_size(models):

@@ -7,11 +7,14 @@ line strips widened by a geometry shader, camera paths with small camera
 markers, and the moving cube.
 """
 
-import moderngl
 import numpy as np
 
 import glinterp
-import shaders
+from glinterp import shaders
+
+from .dependencies import require
+
+moderngl = require("moderngl")
 
 __all__ = ["Renderer", "Style", "cube_vertices"]
 
@@ -136,7 +139,7 @@ class _LineStrips:
 
 
 class Renderer:
-    """Draws a :class:`~viewer.geometry.Geometry` on an existing moderngl context.
+    """Draws a :class:`~glinterp.viewer.geometry.Geometry` on an existing moderngl context.
 
     Parameters
     ----------
@@ -179,7 +182,7 @@ class Renderer:
         Parameters
         ----------
         view, projection : ndarray, shape (4, 4)
-            Column-vector camera matrices (see :mod:`viewer.camera`).
+            Column-vector camera matrices (see :mod:`glinterp.viewer.camera`).
         size : (width, height)
             The framebuffer size in pixels.
         """

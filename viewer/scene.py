@@ -17,12 +17,12 @@ from pathlib import Path
 
 import glinterp
 
+from .geometry import DEFAULT_SAMPLES, MAX_SAMPLES
+
 __all__ = ["Scene", "SceneError", "SceneWatcher", "load_scene", "paper_scene", "scene_from_interpolators"]
 
-PAPER_SAMPLES = 11
 
-
-class SceneError(Exception):
+class SceneError(glinterp.GlinterpError):
     """A scene that cannot be shown; ``str()`` is the one-line reason,
     ``details`` the full traceback of the scene's own error, if any."""
 
@@ -57,11 +57,19 @@ class Scene:
 
 
 def scene_from_interpolators(interpolators, samples=None, cube_size=None, source=None):
-    """Sort Interpolators into objects and camera paths; at least one is needed."""
+    """Sort Interpolators into objects and camera paths; at least one is needed.
+
+    Raises
+    ------
+    TypeError
+        If an item is not a :class:`glinterp.Interpolator`.
+    SceneError
+        If there is none, one has no keys, or ``samples``/``cube_size`` is bad.
+    """
     unique = []
     for interp in interpolators:
         if not isinstance(interp, glinterp.Interpolator):
-            raise SceneError(f"expected glinterp.Interpolator objects, got {type(interp).__name__} {interp!r}")
+            raise TypeError(f"expected glinterp.Interpolator objects, got {type(interp).__name__} {interp!r}")
         if not any(interp is seen for seen in unique):
             unique.append(interp)
     if not unique:
@@ -69,7 +77,7 @@ def scene_from_interpolators(interpolators, samples=None, cube_size=None, source
         raise SceneError(f"{where} defines no glinterp.Interpolator: build one at module level, "
                          "e.g. interp = glinterp.Interpolator('natural') and key it with IPushMatrix()")
     for interp in unique:
-        if len(interp) == 0:
+        if len(interp.keys) == 0:
             raise SceneError(f"{_where(source)}: {interp!r} has no keys; add keys with IPushMatrix(), "
                              "IgluLookAt(...) or inputdata(M)")
     return Scene(objects=[i for i in unique if not i.is_view_path],
@@ -80,8 +88,8 @@ def scene_from_interpolators(interpolators, samples=None, cube_size=None, source
 
 
 def paper_scene():
-    """The paper's example (``glinterp.paper_interpolator()``), 11 samples."""
-    return scene_from_interpolators([glinterp.paper_interpolator()], samples=PAPER_SAMPLES)
+    """The paper's example (``glinterp.paper_interpolator()``), 11 samples as in its figures."""
+    return scene_from_interpolators([glinterp.paper_interpolator()], samples=DEFAULT_SAMPLES)
 
 
 def load_scene(path):
@@ -181,8 +189,8 @@ def _describe(exc, path):
 def _optional_count(value, name, source):
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, int) or value < 2:
-        raise SceneError(f"{_where(source)}: {name} must be an integer >= 2, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= MAX_SAMPLES:
+        raise SceneError(f"{_where(source)}: {name} must be an integer 2 .. {MAX_SAMPLES:,}, got {value!r}")
     return value
 
 
