@@ -1,13 +1,14 @@
 #!/usr/bin/env python
-"""glinterp speed, side by side with the straightforward numpy/scipy pipelines (issue 5).
+"""glinterp speed, side by side with the straightforward numpy/scipy pipelines.
 
     python benchmarks/bench.py            # full run, ~1.5 minutes
     python benchmarks/bench.py --quick    # ~10 s, smaller sizes, fewer repeats
     python benchmarks/bench.py --json out.json   # also save the numbers (benchmarks/plot.py)
 
 Every number is the best of several repeats, measured in this run, on one
-core: BLAS is pinned to one thread before numpy loads (the issue's targets are
-per core; on a shared 2-core machine a second BLAS thread mostly adds noise).
+core: BLAS is pinned to one thread before numpy loads (the targets are per
+core; on a shared 2-core machine a second BLAS thread mostly adds noise).
+The CPU is printed first, and again with the results.
 Before anything is timed, each fast path is checked against its reference
 (max |difference| <= 1e-10).
 
@@ -18,7 +19,9 @@ Peers:
 - slerp: scipy.spatial.transform.Slerp on the rotations plus np.interp on the
   positions, for the same keys and times (no spline, no projection);
 - pyrr (full mode only): one quaternion slerp per pose in a Python loop, on a
-  few thousand poses.
+  few thousand poses;
+- the viewer's frame (upload, draw, read back through EGL) of 10,000 sample
+  cubes, against the paper's 11 cubes in the same run (needs the viewer extra).
 """
 
 import os
@@ -42,6 +45,9 @@ import glinterp  # noqa: E402
 AMBIENT = ("natural", "cardinal", "bezier")
 AGREEMENT = 1e-10
 FRAME_MS = 1000.0 / 60.0
+# The bound for a viewer frame of 10,000 cubes on a software renderer (Mesa's
+# llvmpipe, on one shared core); a GPU draws it in about a millisecond.
+SOFTWARE_FRAME_LIMIT_MS = 2000.0
 
 
 # ----------------------------------------------------------------------------
@@ -276,6 +282,39 @@ def frame_budget(n=10_000):
     return dict(n=n, ms=ms, upload_ms=upload_ms, renderer=renderer)
 
 
+def viewer_frame(n=10_000, size=(640, 480)):
+    """The viewer's frame, headless: upload the geometry, draw, read the pixels back,
+    for ``n`` sample cubes and for the paper's 11 (the baseline of the same run)."""
+    try:
+        from glinterp.viewer.app import ViewerApp
+        from glinterp.viewer.geometry import DEFAULT_SAMPLES, Settings
+        from glinterp.viewer.headless import create_context
+        from glinterp.viewer.scene import paper_scene
+        from glinterp.viewer.targets import Offscreen
+        ctx = create_context()
+    except Exception as exc:   # no viewer extra, no libEGL / Mesa here
+        return dict(n=n, skipped=f"{type(exc).__name__}: {exc}")
+    try:
+        rows = {}
+        for samples in (DEFAULT_SAMPLES, n):
+            app = ViewerApp(ctx, paper_scene(), Settings(samples))
+            app.update(size[0] / size[1])
+            target = Offscreen(ctx, size)
+
+            def frame():
+                app.renderer.upload(app.geometry)
+                app.read(target)
+            frame()                                 # compile and warm up outside the timing
+            rows[samples] = best_ms(frame, 5)
+            target.release()
+            app.release()
+        renderer = ctx.info.get("GL_RENDERER", "?")
+    finally:
+        ctx.release()
+    return dict(n=n, size=list(size), baseline_samples=DEFAULT_SAMPLES, baseline_ms=rows[DEFAULT_SAMPLES],
+                ms=rows[n], renderer=renderer)
+
+
 # ----------------------------------------------------------------------------
 # Reporting
 
@@ -360,6 +399,14 @@ def print_report(results):
         print(f"60 Hz frame: rebuild + getGLInterpolation({f['n']:,}, float32) + buffer.write "
               f"+ finish on {f['renderer']}: {f['ms']:.2f} ms of {FRAME_MS:.1f} ms "
               f"({verdict(f['ms'] <= FRAME_MS)}; the upload alone {f['upload_ms']:.2f} ms)")
+    v = results.get("viewer")
+    if v is None or "skipped" in v:
+        print(f"viewer frame: skipped, {v['skipped'] if v else 'not measured'}")
+    else:
+        print(f"viewer frame (upload + draw + read back, {v['size'][0]}x{v['size'][1]}, {v['renderer']}): "
+              f"{v['n']:,} cubes {v['ms']:.1f} ms, {v['baseline_samples']} cubes {v['baseline_ms']:.1f} ms "
+              f"({v['ms'] / v['baseline_ms']:.1f}x; <= {SOFTWARE_FRAME_LIMIT_MS:.0f} ms on a software "
+              f"renderer: {verdict(v['ms'] <= SOFTWARE_FRAME_LIMIT_MS)})")
 
 
 def main(argv=None):
@@ -368,6 +415,7 @@ def main(argv=None):
     parser.add_argument("--json", metavar="PATH", help="also write the results as JSON")
     args = parser.parse_args(argv)
     started = time.perf_counter()
+    print(f"CPU: {machine()['cpu']}", flush=True)
     if args.quick:
         global BUDGET_S
         BUDGET_S = 0.1
@@ -386,6 +434,7 @@ def main(argv=None):
     results["memory"] = peak_memory(memory_n)
     results["gl"] = gl_table(100_000)
     results["frame"] = frame_budget()
+    results["viewer"] = viewer_frame()
     results["seconds"] = time.perf_counter() - started
     print_report(results)
     print(f"\n(benchmark ran in {results['seconds']:.0f} s)")

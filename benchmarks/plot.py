@@ -1,8 +1,12 @@
 #!/usr/bin/env python
 """Log-log plot of time vs number of samples, glinterp and its peers, from bench.py's JSON.
 
-    python benchmarks/bench.py --json benchmarks/results.json
-    python benchmarks/plot.py benchmarks/results.json      # writes benchmarks/perf.png
+    python benchmarks/bench.py --json results.json
+    python benchmarks/plot.py results.json --out perf.png
+    python benchmarks/plot.py benchmarks/results.json --out benchmarks/perf.png --force   # the tracked figure
+
+The output path is required, and an existing file (such as the tracked
+benchmarks/perf.png) is only replaced with ``--force``.
 
 Needs matplotlib (the ``plot`` extra: ``pip install glinterp[plot]``).
 """
@@ -10,8 +14,6 @@ Needs matplotlib (the ``plot`` extra: ``pip install glinterp[plot]``).
 import argparse
 import json
 from pathlib import Path
-
-HERE = Path(__file__).parent
 
 
 def series(rows, method, key):
@@ -54,8 +56,11 @@ def plot(results, path):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("results", help="JSON written by bench.py --json")
-    parser.add_argument("--out", default=str(HERE / "perf.png"))
+    parser.add_argument("--out", required=True, help="the PNG to write")
+    parser.add_argument("--force", action="store_true", help="replace OUT if it exists")
     args = parser.parse_args(argv)
+    if Path(args.out).exists() and not args.force:
+        parser.error(f"{args.out} exists: pass --force to replace it")
     with open(args.results) as source:
         results = json.load(source)
     print(plot(results, args.out))

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Set up a fresh machine for glinterp: the system GL libraries (Mesa's EGL and
 # llvmpipe for headless rendering, GLU for the legacy-OpenGL tests, Xvfb for
-# real windows), then a fresh virtual environment in .venv with glinterp and
-# its test extra installed from this checkout (a real, non-editable install).
+# real windows), then a fresh virtual environment in .venv with glinterp
+# installed from this checkout (a real, non-editable install) with the extras
+# the tests use: viewer (moderngl, glfw, pyrr, Pillow), test, plot and gltf.
 # Used by tests/run.sh and examples/demo.sh; safe to run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,4 +28,6 @@ fi
 echo "setup: creating a fresh virtual environment in .venv with $("$python" --version)"
 "$python" -m venv --clear .venv
 .venv/bin/python -m pip install -q --upgrade pip
-.venv/bin/python -m pip install -q ".[test,plot]"
+# A build/ left by an earlier build could put files deleted since into the wheel.
+rm -rf build
+.venv/bin/python -m pip install -q ".[viewer,test,plot,gltf]"
