@@ -156,12 +156,28 @@ def test_a_tension_that_overflows_exits_2_with_one_line(tmp_path):
     assert not (tmp_path / "out.png").exists()
 
 
+class Borrowed:
+    """The session's EGL context, lent to the CLI: releasing a context of its own
+    would leave no context current for the tests that follow."""
+
+    def __init__(self, ctx):
+        self._ctx = ctx
+
+    def __getattr__(self, name):
+        return getattr(self._ctx, name)
+
+    def release(self):
+        pass
+
+
+@pytest.mark.gl
 @pytest.mark.parametrize("error", [glinterp.GlinterpError("key 3 overflows"), TypeError("time must be a number")])
-def test_errors_from_building_the_scene_are_one_line(monkeypatch, capsys, tmp_path, error):
+def test_errors_from_building_the_scene_are_one_line(monkeypatch, capsys, tmp_path, error, egl_ctx):
     def failing(scene, settings):
         raise error
 
     monkeypatch.setattr(glinterp.viewer.app, "build_geometry", failing)
+    monkeypatch.setattr(glinterp.viewer.headless, "create_context", lambda: Borrowed(egl_ctx))
     status, err = run_main(["render", str(tmp_path / "out.png")], capsys)
     assert status == 2 and err == f"glinterp: error: cannot draw the scene: {error}\n"
 
