@@ -1,0 +1,761 @@
+"""The minimum-acceleration curve on SE(3): a Riemannian cubic spline through every key.
+
+Among all C2 curves through the keys at their times, :class:`MinAccelerationCurve`
+is the one that minimises the paper's cost (14),
+
+    integral of |d omega / dt|^2 + |d^2 p / dt^2|^2 dt,
+
+with free end velocities (natural boundary conditions: zero acceleration at both
+ends). ``omega`` is the body angular velocity, ``R^T dR/dt = hat(omega)``; in the
+bi-invariant metric ``|d omega / dt|`` is the norm of the covariant acceleration,
+the same in the body and the world frame.
+
+- Translation: the natural cubic spline (``scipy.interpolate.CubicSpline``,
+  ``bc_type="natural"``), which is the exact minimiser in R^3.
+- Rotation: the Riemannian cubic spline on SO(3) (Noakes, Heinzinger & Paden,
+  "Cubic splines on curved spaces", IMA J. Math. Control Inf. 6, 1989; Crouch &
+  Silva Leite, "The dynamic interpolation problem: on Riemannian manifolds, Lie
+  groups, and symmetric spaces", J. Dyn. Control Syst. 1, 1995), whose body
+  velocity satisfies ``omega''' + omega x omega'' = 0`` between keys.
+
+Representation (C2 by construction, exact analytic derivatives)
+----------------------------------------------------------------
+Each segment between two keys is cut into ``SUBDIVISIONS`` equal pieces. At
+every node ``i`` (keys and sub-nodes) the curve stores the rotation ``R_i``, the
+body angular velocity ``omega_i`` and the body angular acceleration
+``alpha_i``. On the piece ``[t_i, t_i + h]``,
+
+    R(t) = R_i exp(hat(r(t - t_i))),
+
+with ``r`` the quintic Hermite polynomial in exponential coordinates that
+matches ``r(0) = 0, r'(0) = omega_i, r''(0) = alpha_i`` (at ``r = 0`` these are
+the body velocity and acceleration) and, at the end, ``r(h) = rho = log(R_i^T
+R_{i+1})``, ``r'(h) = J_r(rho)^{-1} omega_{i+1}``, ``r''(h) = J_r(rho)^{-1}
+(alpha_{i+1} - dJ_r) `` (``J_r`` the right Jacobian of SO(3), ``dJ_r`` its time
+derivative applied to ``r'``), so that ``R``, ``omega`` and ``d omega / dt`` are
+continuous at every node whatever the node data. The body velocity and
+acceleration of a piece are ``omega = J_r(r) r'`` and ``d omega / dt = J_r(r) r''
++ (d J_r(r) / dt) r'``, evaluated in closed form.
+
+Solver
+------
+The free node data (the sub-node rotations, every ``omega_i``, every
+``alpha_i`` except the two ends, which natural boundary conditions fix at 0)
+minimise the exact rotation cost of the represented curve, Gauss-Legendre
+quadrature of ``|d omega / dt|^2`` on each piece, by a Levenberg-Marquardt
+iteration whose normal equations are banded (each piece couples two nodes), so
+one iteration costs O(K). The problem can have several local minima (keys near
+180 degrees apart, uneven key times), so the iteration starts from several
+curves (the geodesic, the geodesic with every near-180-degree segment taking
+the long way, the projected natural spline of the rotation entries, and
+scipy's ``RotationSpline``) and keeps the lowest minimum (ties: the first in
+that order, so the result is deterministic).
+
+Keys exactly 180 degrees apart have two geodesics; the geodesic start takes the
+one :func:`glinterp.so3_log` returns (its sign rule: the axis points along
+``vee(R - R^T)``, and at exactly pi along the largest diagonal entry of
+``a a^T`` taken positive), the other start the opposite one, and the lower cost
+wins.
+"""
+
+import warnings
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+from scipy.linalg import solveh_banded
+from scipy.spatial.transform import Rotation, RotationSpline
+
+from ._checks import as_float_array
+from .errors import GlinterpError, ProjectionWarning
+from .lie import so3_exp, so3_log
+from .projection import project_so3
+
+__all__ = ["MinAccelerationCurve", "STARTS"]
+
+# The starting curves of the multi-start minimisation, in tie-breaking order.
+STARTS = ("geodesic", "geodesic_long", "natural", "rotation_spline")
+
+# A segment turning more than this (radians) also gets the long-way geodesic start.
+_NEAR_PI = 5 * np.pi / 6
+
+# Keys must be rigid to this precision (as the Interpolator's check).
+_RIGID_TOL = 1e-6
+
+# Quintic Hermite basis on s in [0, 1]: row k holds the power coefficients
+# (s^0 .. s^5) of the basis function multiplying q_k, with
+# q = [p0, h v0, h^2 a0, p1, h v1, h^2 a1].
+_HERMITE = np.array([
+    [1.0, 0.0, 0.0, -10.0, 15.0, -6.0],
+    [0.0, 1.0, 0.0, -6.0, 8.0, -3.0],
+    [0.0, 0.0, 0.5, -1.5, 1.5, -0.5],
+    [0.0, 0.0, 0.0, 10.0, -15.0, 6.0],
+    [0.0, 0.0, 0.0, -4.0, 7.0, -3.0],
+    [0.0, 0.0, 0.0, 0.5, -1.0, 0.5],
+])
+
+# Taylor series in s = theta^2 (ascending powers) of the Jacobian coefficients,
+# used below _TAYLOR_S where the closed forms cancel: b = (1 - cos t)/t^2,
+# c = (t - sin t)/t^3, their s-derivatives, and the inverse-Jacobian
+# coefficient d = (1 - (t/2) cot(t/2))/t^2.
+_TAYLOR_S = 0.09
+_B_SERIES = [1 / 2, -1 / 24, 1 / 720, -1 / 40320, 1 / 3628800, -1 / 479001600, 1 / 87178291200]
+_C_SERIES = [1 / 6, -1 / 120, 1 / 5040, -1 / 362880, 1 / 39916800, -1 / 6227020800,
+             1 / 1307674368000]
+_DB_SERIES = [k * c for k, c in enumerate(_B_SERIES)][1:]
+_DC_SERIES = [k * c for k, c in enumerate(_C_SERIES)][1:]
+_D_SERIES = [1 / 12, 1 / 720, 1 / 30240, 1 / 1209600, 1 / 47900160]
+
+
+class MinAccelerationCurve:
+    """The C2 curve through rigid keys that minimises cost (14) (natural ends).
+
+    Parameters
+    ----------
+    times : array_like, shape (K,)
+        Strictly increasing key times.
+    keys : array_like, shape (K, 4, 4)
+        Rigid transforms, K >= 2.
+    starts : sequence of str, optional
+        Which starting curves to minimise from (a subset of :data:`STARTS`, in
+        any order); the lowest minimum is kept. All of them by default.
+    subdivisions : int
+        Pieces per segment (4 by default; more is closer to the continuous
+        optimum and slower to build).
+
+    Attributes
+    ----------
+    domain : tuple of float
+        ``(times[0], times[-1])``.
+    breaks : ndarray, shape (P + 1,)
+        The piece bounds (the key times and the sub-nodes).
+    rotation_cost : float
+        ``integral |d omega/dt|^2 dt`` of the represented curve (the minimised value).
+    start : str
+        The start whose minimum was kept.
+
+    Raises
+    ------
+    GlinterpError
+        ``keys`` not (K, 4, 4), fewer than 2, non-finite or not rigid;
+        ``times`` not (K,), non-finite or not strictly increasing; or the
+        minimisation did not converge (the message names the keys involved).
+
+    Notes
+    -----
+    Keys are passed exactly: ``R(t_k) = R_k`` is stored, not computed.
+    With two keys the result is the geodesic at a constant rate. Evaluation at
+    a key time uses the piece that starts there (the last piece at the end);
+    the curve is C2, so the value and both derivatives agree from either side.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp import rotation
+    >>> from glinterp.min_acceleration import MinAccelerationCurve
+    >>> keys = np.stack([rotation(a, 1, 0, 0) for a in (0, 120, 240, 360)])
+    >>> curve = MinAccelerationCurve(np.linspace(0, 1, 4), keys)
+    >>> bool(curve.rotation_cost < 1e-12)
+    True
+    >>> np.allclose(curve(0.5), rotation(180, 1, 0, 0))
+    True
+    """
+
+    SUBDIVISIONS = 4
+    _GAUSS_POINTS = 6
+    _CHUNK = 4096
+    _MAX_ITERATIONS = 200
+
+    def __init__(self, times, keys, *, starts=None, subdivisions=None):
+        keys = _checked_keys(keys)
+        times = _checked_times(times, len(keys))
+        m = self.SUBDIVISIONS if subdivisions is None else _checked_subdivisions(subdivisions)
+        starts = _checked_starts(starts)
+        self.domain = (float(times[0]), float(times[-1]))
+        self._key_times = times.copy()
+        self._m = m
+        node_times = _node_times(times, m)
+        self.breaks = node_times
+        self._problem = _Problem(node_times, keys[:, :3, :3], m, self._GAUSS_POINTS)
+        nodes, cost, start = self._minimise(times, keys[:, :3, :3], starts)
+        self.rotation_cost = cost
+        self.start = start
+        self._nodes = nodes
+        self._translation = CubicSpline(times, keys[:, :3, 3], axis=0, bc_type="natural")
+        self._table = self._evaluation_table(nodes)
+
+    # ------------------------------------------------------------------
+    # Build
+
+    def _minimise(self, times, rotations, starts):
+        best = None
+        seen = []
+        for name in starts:
+            initial = _start_rotations(name, times, rotations, self.breaks, self._m)
+            if initial is None or any(np.array_equal(initial, other) for other in seen):
+                continue
+            seen.append(initial)
+            nodes, cost = self._problem.solve(initial, self._MAX_ITERATIONS)
+            if best is None or cost < best[1]:
+                best = (nodes, cost, name)
+        return best
+
+    def _evaluation_table(self, nodes):
+        """Per piece: R_i (9), r's power coefficients of dt^1..dt^5 (3 x 5), p's (3 x 4)."""
+        R, omega, alpha = nodes
+        problem = self._problem
+        q = problem.hermite_data(R[:-1], omega[:-1], alpha[:-1], R[1:], omega[1:], alpha[1:])
+        h = problem.h
+        powers = np.einsum("kp,skc->scp", _HERMITE, q)          # (P, 3, 6) in s
+        powers = powers / h[:, None, None] ** np.arange(6)       # in dt = t - t_i
+        spline = self._translation
+        starts = self.breaks[:-1]
+        p = np.stack([spline(starts, nu) / f for nu, f in enumerate((1.0, 1.0, 2.0, 6.0))], axis=-1)
+        pieces = len(h)
+        table = np.concatenate([R.reshape(-1, 9)[:-1], powers[:, :, 1:].reshape(pieces, 15),
+                                p.reshape(pieces, 12)], axis=1)
+        return np.ascontiguousarray(table.T)                     # (36, P)
+
+    # ------------------------------------------------------------------
+    # Evaluation
+
+    def __call__(self, t):
+        """Poses at ``t``, shape ``t.shape + (4, 4)``."""
+        t = np.asarray(t, dtype=np.float64)
+        out = np.empty(t.shape + (4, 4))
+        self.write(t.reshape(-1), out.reshape(-1, 4, 4))
+        return out
+
+    def write(self, t, out, *, gl=False, inverse=False, zeroed=False):
+        """Write the poses at ``t`` into ``out``.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Parameters, sorted or not.
+        out : ndarray, shape (n, 4, 4) or (n, 16), float64 or float32
+            Math convention, or OpenGL column-major rows (``M.T.ravel()``)
+            when ``gl``.
+        gl : bool
+        inverse : bool
+            Write ``[[R^T, -R^T p], [0, 1]]``.
+        zeroed : bool
+            ``out`` already holds zeros: the three zero entries are not written.
+        """
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        flat = out.reshape(t.size, 16)
+        rot_cols, trans_cols, constants = _placement(gl, inverse)
+        for start in range(0, t.size, self._CHUNK):
+            chunk = t[start:start + self._CHUNK]
+            Q, p = self._poses_soa(chunk)
+            if inverse:
+                p = -np.einsum("ijm,im->jm", Q.reshape(3, 3, -1), p)
+            dest = flat[start:start + chunk.size]
+            for row, column in rot_cols:
+                dest[:, column] = Q[row]
+            for row, column in trans_cols:
+                dest[:, column] = p[row]
+            for column, value in constants:
+                if value or not zeroed:
+                    dest[:, column] = value
+
+    def _lookup(self, t):
+        j = np.searchsorted(self.breaks, t, side="right") - 1
+        np.clip(j, 0, len(self.breaks) - 2, out=j)
+        return np.take(self._table, j, axis=1), t - self.breaks[j]
+
+    def _poses_soa(self, t):
+        """Rotation rows (9, m) and translation rows (3, m) at ``t`` (m,)."""
+        T, dt = self._lookup(t)
+        r = _horner(T[9:24].reshape(3, 5, -1), dt) * dt
+        p = _horner(T[24:36].reshape(3, 4, -1), dt)
+        E = _exp_soa(r)
+        R = T[:9].reshape(3, 3, -1)
+        Q = np.empty((9, t.size))
+        for a in range(3):
+            for b in range(3):
+                Q[3 * a + b] = R[a, 0] * E[0, b] + R[a, 1] * E[1, b] + R[a, 2] * E[2, b]
+        return Q, p
+
+    def derivatives(self, t, order):
+        """``[M, dM/dt, d2M/dt2][:order + 1]`` at ``t``, each (n, 4, 4), analytic.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+        order : {0, 1, 2}
+
+        Returns
+        -------
+        list of ndarray, shape (n, 4, 4)
+            ``dM/dt = [[R hat(omega), dp/dt], [0, 0]]`` and ``d2M/dt2 =
+            [[R (hat(omega)^2 + hat(domega/dt)), d2p/dt2], [0, 0]]`` with
+            ``omega = J_r(r) r'`` and ``domega/dt = J_r(r) r'' + (dJ_r/dt) r'``.
+        """
+        if order not in (0, 1, 2) or isinstance(order, bool):
+            raise GlinterpError(f"order must be 0, 1 or 2, got {order!r}")
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        T, dt = self._lookup(t)
+        c = T[9:24].reshape(3, 5, -1)
+        r = _horner(c, dt) * dt
+        E = _exp_soa(r)
+        R = np.einsum("ijm,jkm->mik", T[:9].reshape(3, 3, -1), E)
+        pc = T[24:36].reshape(3, 4, -1)
+        M = np.zeros((t.size, 4, 4))
+        M[:, :3, :3] = R
+        M[:, :3, 3] = _horner(pc, dt).T
+        M[:, 3, 3] = 1.0
+        result = [M]
+        if order == 0:
+            return result
+        powers = np.arange(1, 6)[None, :, None]
+        dc = c * powers                                           # coefficients of r'
+        dr = _horner(dc, dt)
+        ddr = _horner(dc[:, 1:] * np.arange(1, 5)[None, :, None], dt)
+        omega, alpha = _body_rates(r.T, dr.T, ddr.T)
+        W = _hat(omega)
+        dM = np.zeros_like(M)
+        dM[:, :3, :3] = R @ W
+        dM[:, :3, 3] = _horner(pc[:, 1:] * np.arange(1, 4)[None, :, None], dt).T
+        result.append(dM)
+        if order == 2:
+            ddM = np.zeros_like(M)
+            ddM[:, :3, :3] = R @ (W @ W + _hat(alpha))
+            ddM[:, :3, 3] = _horner(pc[:, 2:] * np.array([2.0, 6.0])[None, :, None], dt).T
+            result.append(ddM)
+        return result
+
+
+# --------------------------------------------------------------------------
+# The minimisation problem.
+
+class _Problem:
+    """Exact rotation cost of the node representation and its Levenberg-Marquardt solve.
+
+    Variables per node (in node order): the rotation increment ``delta``
+    (``R <- R exp(hat(delta))``) unless the node is a key, ``omega``, and
+    ``alpha`` unless the node is an end. The residuals of a piece are
+    ``sqrt(h w_g) domega/dt(s_g)`` at its Gauss-Legendre points; they depend on
+    the data of its two nodes only, so the Jacobian is computed per piece by
+    central differences in all 18 local variables at once, and the normal
+    matrix is banded.
+    """
+
+    _STEP = 1e-6
+
+    def __init__(self, node_times, key_rotations, m, gauss_points):
+        self.h = np.diff(node_times)
+        self.key_rotations = key_rotations
+        self.m = m
+        N = len(node_times)
+        s, w = np.polynomial.legendre.leggauss(gauss_points)
+        s = 0.5 * (s + 1.0)
+        w = 0.5 * w
+        powers = s[:, None] ** np.arange(6)
+        d_powers = np.zeros_like(powers)
+        d_powers[:, 1:] = powers[:, :-1] * np.arange(1, 6)
+        dd_powers = np.zeros_like(powers)
+        dd_powers[:, 2:] = powers[:, :-2] * (np.arange(2, 6) * np.arange(1, 5))
+        self._basis = [powers @ _HERMITE.T, d_powers @ _HERMITE.T, dd_powers @ _HERMITE.T]
+        self._weights = np.sqrt(self.h[:, None] * w[None, :])    # (P, G)
+        is_key = np.zeros(N, bool)
+        is_key[::m] = True
+        free = np.ones((N, 9), bool)
+        free[is_key, 0:3] = False
+        free[[0, -1], 6:9] = False
+        index = np.full((N, 9), -1)
+        index[free] = np.arange(free.sum())
+        self._index = index
+        self._columns = np.concatenate([index[:-1], index[1:]], axis=1)   # (P, 18)
+        self.variables = int(free.sum())
+        self._bandwidth = int(max(1, np.max(self._columns.max(axis=1)
+                                            - np.where(self._columns < 0, np.inf,
+                                                       self._columns).min(axis=1))))
+        local = np.zeros((25, 12))
+        for i in range(12):
+            local[1 + 2 * i, i] = self._STEP
+            local[2 + 2 * i, i] = -self._STEP
+        self._perturbations = local
+
+    def hermite_data(self, R0, w0, a0, R1, w1, a1):
+        """q = [0, h v0, h^2 a0, rho, h v1, h^2 a1] per piece, shape (..., 6, 3)."""
+        h = np.broadcast_to(self.h, R0.shape[:-2])[..., None]
+        rho = so3_log(np.swapaxes(R0, -1, -2) @ R1)
+        v1 = _jr_inverse(rho, w1)
+        a1_exp = _jr_inverse(rho, a1 - _djr_times(rho, v1))
+        return np.stack([np.zeros_like(rho), h * w0, h * h * a0, rho, h * v1, h * h * a1_exp], axis=-2)
+
+    def _points(self, q):
+        """r, r', r'' at the Gauss points from Hermite data q (P, 6, 3): each (P, G, 3)."""
+        h = self.h[:, None, None]
+        r, d, dd = (np.matmul(B, q) for B in self._basis)
+        return r, d / h, dd / (h * h)
+
+    def residuals(self, R0, w0, a0, R1, w1, a1):
+        """``sqrt(h w_g) domega/dt`` at the Gauss points, shape (P, G, 3)."""
+        q = self.hermite_data(R0, w0, a0, R1, w1, a1)
+        _, alpha = _body_rates(*self._points(q))
+        return alpha * self._weights[..., None]
+
+    def cost(self, nodes):
+        R, w, a = nodes
+        res = self.residuals(R[:-1], w[:-1], a[:-1], R[1:], w[1:], a[1:])
+        return float(np.sum(res * res))
+
+    def _local_jacobian(self, nodes):
+        """Residuals (P, 3G) and their Jacobian (P, 3G, 18) in the piece's 18 node variables.
+
+        Chain rule: residual = sqrt(h w) alpha(r, r', r''), with (r, r', r'')
+        linear in the Hermite data q; d alpha / d r'' = J_r(r) and d alpha / d r'
+        in closed form (alpha is quadratic in r'), d alpha / d r by central
+        differences; dq / d(node data) by central differences of
+        :meth:`hermite_data` (cheap: per piece, not per Gauss point).
+        """
+        R, w, a = nodes
+        x = self._perturbations[:, None, :]                       # (25, 1, 12)
+        dR0, dR1, dw1, da1 = (x[..., 3 * i:3 * i + 3] for i in range(4))
+        q_all = self.hermite_data(R[:-1] @ so3_exp(dR0), w[:-1], a[:-1],
+                                  R[1:] @ so3_exp(dR1), w[1:] + dw1, a[1:] + da1)
+        q = q_all[0]                                              # (P, 6, 3)
+        P = len(self.h)
+        dq = np.zeros((P, 6, 3, 18))
+        # q1 = h omega_0 and q2 = h^2 alpha_0 are linear; the rest by differences.
+        dq[:, 1, :, 3:6] = self.h[:, None, None] * np.eye(3)
+        dq[:, 2, :, 6:9] = (self.h ** 2)[:, None, None] * np.eye(3)
+        numeric = np.transpose((q_all[1::2] - q_all[2::2]) / (2 * self._STEP), (1, 2, 3, 0))
+        dq[..., 0:3] = numeric[..., 0:3]
+        dq[..., 9:18] = numeric[..., 3:12]
+        dq = dq.reshape(P, 6, 54)
+        r, dr, ddr = self._points(q)
+        _, alpha = _body_rates(r, dr, ddr)
+        A_r, A_dr, A_ddr = _body_acceleration_jacobians(r, dr, ddr, self._STEP)
+        h = self.h[:, None, None, None]
+        G = r.shape[1]
+        chains = [np.matmul(B, dq).reshape(len(self.h), G, 3, 18) for B in self._basis]
+        J = A_r @ chains[0] + (A_dr @ chains[1]) / h + (A_ddr @ chains[2]) / (h * h)
+        weights = self._weights[..., None]
+        J *= weights[..., None]
+        return (alpha * weights).reshape(P, -1), J.reshape(P, 3 * G, 18)
+
+    def _normal_equations(self, nodes):
+        r, J = self._local_jacobian(nodes)
+        cols = self._columns
+        valid = cols >= 0
+        J = np.where(valid[:, None, :], J, 0.0)
+        H_local = np.einsum("pri,prj->pij", J, J)
+        g_local = np.einsum("pri,pr->pi", J, r)
+        n = self.variables
+        u = self._bandwidth
+        g = np.zeros(n)
+        np.add.at(g, cols[valid], g_local[valid])
+        i = np.broadcast_to(cols[:, :, None], H_local.shape)
+        j = np.broadcast_to(cols[:, None, :], H_local.shape)
+        keep = (i >= 0) & (j >= 0) & (i <= j)
+        band = np.zeros((u + 1, n))
+        np.add.at(band, (u + i[keep] - j[keep], j[keep]), H_local[keep])
+        return float(np.sum(r * r)), g, band
+
+    def _apply(self, nodes, step):
+        R, w, a = nodes
+        delta = np.zeros(self._index.shape)
+        free = self._index >= 0
+        delta[free] = step[self._index[free]]
+        return (R @ so3_exp(delta[:, 0:3]), w + delta[:, 3:6], a + delta[:, 6:9])
+
+    def solve(self, initial_rotations, max_iterations):
+        """Minimise from node rotations ``initial_rotations``; return (nodes, cost)."""
+        nodes = (initial_rotations, *_initial_rates(initial_rotations, self.h))
+        cost, g, band = self._normal_equations(nodes)
+        damping = 1e-3
+        u = self._bandwidth
+        for _ in range(max_iterations):
+            diagonal = band[u].copy()
+            scale = max(diagonal.max(), 1e-300)
+            trial_band = band.copy()
+            trial_band[u] += damping * diagonal + 1e-15 * scale
+            step = solveh_banded(trial_band, -g)
+            trial = self._apply(nodes, step)
+            trial_cost = self.cost(trial)
+            if np.isfinite(trial_cost) and trial_cost <= cost:
+                decrease = cost - trial_cost
+                nodes = trial
+                done = decrease <= 1e-13 * cost or cost < 1e-28
+                cost, g, band = self._normal_equations(nodes)
+                damping = max(damping / 5, 1e-12)
+                if done or np.max(np.abs(step)) < 1e-13:
+                    return nodes, cost
+            else:
+                damping *= 4
+                if damping > 1e12:
+                    break
+        self._fail(g)
+
+    def _fail(self, gradient):
+        """Raise naming the keys of the segment with the largest gradient."""
+        per_node = np.zeros(self._index.shape)
+        free = self._index >= 0
+        per_node[free] = np.abs(gradient[self._index[free]])
+        segment = int(np.argmax(per_node.max(axis=1)[:-1]) // self.m)
+        raise GlinterpError(
+            f"keys: the minimum-acceleration solver did not converge near keys {segment} "
+            f"and {segment + 1} (of {len(self.key_rotations)}); the curve would not be "
+            f"optimal, so none is returned")
+
+
+def _initial_rates(R, h):
+    """omega, alpha at the nodes from the finite differences of node rotations R (N, 3, 3)."""
+    v = so3_log(np.swapaxes(R[:-1], -1, -2) @ R[1:]) / h[:, None]   # (P, 3)
+    N = len(R)
+    omega = np.empty((N, 3))
+    alpha = np.zeros((N, 3))
+    omega[0], omega[-1] = v[0], v[-1]
+    hl, hr = h[:-1, None], h[1:, None]
+    omega[1:-1] = (hr * v[:-1] + hl * v[1:]) / (hl + hr)
+    alpha[1:-1] = (v[1:] - v[:-1]) / (0.5 * (hl + hr))
+    return omega, alpha
+
+
+def _node_times(times, m):
+    u = np.arange(m) / m
+    inner = (times[:-1, None] + u[None, :] * np.diff(times)[:, None]).reshape(-1)
+    return np.concatenate([inner, times[-1:]])
+
+
+def _start_rotations(name, times, rotations, node_times, m):
+    """Node rotations (N, 3, 3) of a starting curve, or None if it adds nothing."""
+    K = len(rotations)
+    u = np.arange(m) / m
+    if name in ("geodesic", "geodesic_long"):
+        rho = so3_log(np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:])
+        if name == "geodesic_long":
+            angle = np.linalg.norm(rho, axis=-1)
+            long = angle > _NEAR_PI
+            if not long.any():
+                return None
+            rho[long] *= (1 - 2 * np.pi / angle[long])[:, None]
+        inner = rotations[:-1, None] @ so3_exp(u[None, :, None] * rho[:, None, :])
+        nodes = np.concatenate([inner.reshape(-1, 3, 3), rotations[-1:]])
+    elif name == "natural":
+        spline = CubicSpline(times, rotations.reshape(K, 9), axis=0, bc_type="natural")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ProjectionWarning)
+            nodes = project_so3(spline(node_times).reshape(-1, 3, 3))
+    else:
+        spline = RotationSpline(times, Rotation.from_matrix(rotations))
+        nodes = spline(node_times).as_matrix()
+    nodes[::m] = rotations               # the keys themselves, exactly
+    return np.ascontiguousarray(nodes)
+
+
+# --------------------------------------------------------------------------
+# SO(3) kinematics in exponential coordinates, vectorized over leading axes.
+
+def _cross(a, b):
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _hat(w):
+    out = np.zeros(w.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2], out[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
+    out[..., 1, 0], out[..., 2, 0], out[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
+    return out
+
+
+def _coefficient(s, series, closed):
+    """``closed(theta)`` for s = theta^2 >= _TAYLOR_S, the Taylor ``series`` in s below."""
+    small = s < _TAYLOR_S
+    theta = np.sqrt(np.where(small, 1.0, s))
+    return np.where(small, np.polynomial.polynomial.polyval(s, series), closed(theta))
+
+
+def _b(theta):
+    return 2 * np.sin(theta / 2) ** 2 / theta ** 2
+
+
+def _c(theta):
+    return (theta - np.sin(theta)) / theta ** 3
+
+
+def _db(theta):
+    return (theta * np.sin(theta) - 4 * np.sin(theta / 2) ** 2) / (2 * theta ** 4)
+
+
+def _dc(theta):
+    return (2 * np.sin(theta / 2) ** 2 * theta - 3 * (theta - np.sin(theta))) / (2 * theta ** 5)
+
+
+def _d(theta):
+    return (1 - (theta / 2) / np.tan(theta / 2)) / theta ** 2
+
+
+def _body_rates(r, dr, ddr):
+    """Body velocity and acceleration of ``R0 exp(hat(r(t)))`` from r, r', r'' (..., 3).
+
+    ``omega = J_r(r) r'`` and ``domega/dt = J_r(r) r'' + dJ_r r'`` with
+    ``J_r(r) x = x - b r x x + c r x (r x x)`` (Sola et al. 2018, eq. 143),
+    b = (1 - cos t)/t^2, c = (t - sin t)/t^3, so ``dJ_r r' = -b' s' r x r'
+    + c' s' r x (r x r') + c r' x (r x r')`` (primes on b, c: d/ds, s = |r|^2).
+    """
+    s = np.sum(r * r, axis=-1)
+    ds = 2 * np.sum(r * dr, axis=-1)
+    b = _coefficient(s, _B_SERIES, _b)[..., None]
+    c = _coefficient(s, _C_SERIES, _c)[..., None]
+    db = _coefficient(s, _DB_SERIES, _db)[..., None] * ds[..., None]
+    dc = _coefficient(s, _DC_SERIES, _dc)[..., None] * ds[..., None]
+    r_dr = _cross(r, dr)
+    r_r_dr = _cross(r, r_dr)
+    omega = dr - b * r_dr + c * r_r_dr
+    r_ddr = _cross(r, ddr)
+    alpha = ddr - b * r_ddr + c * _cross(r, r_ddr) - db * r_dr + dc * r_r_dr + c * _cross(dr, r_dr)
+    return omega, alpha
+
+
+def _body_acceleration_jacobians(r, dr, ddr, step):
+    """d alpha / d r, d r', d r'' (each (..., 3, 3)) of :func:`_body_rates`'s alpha.
+
+    d alpha / d r'' = J_r(r); alpha is quadratic in r', so in the direction e
+    its derivative is -2 b' [(r.e) r x r' + (r.r') r x e] + 2 c' [(r.e) r x (r x r')
+    + (r.r') r x (r x e)] + c [e x (r x r') + r' x (r x e)]; d alpha / d r by
+    central differences of step ``step``.
+    """
+    s = np.sum(r * r, axis=-1)
+    b = _coefficient(s, _B_SERIES, _b)[..., None, None]
+    c = _coefficient(s, _C_SERIES, _c)[..., None, None]
+    db = _coefficient(s, _DB_SERIES, _db)[..., None, None]
+    dc = _coefficient(s, _DC_SERIES, _dc)[..., None, None]
+    Rh = _hat(r)
+    Rh2 = Rh @ Rh
+    A_ddr = np.eye(3) - b * Rh + c * Rh2
+    r_dr = _cross(r, dr)
+    r_r_dr = _cross(r, r_dr)
+    rdr = np.sum(r * dr, axis=-1)[..., None, None]
+    outer = r[..., None, :]
+    A_dr = (-2 * db * (r_dr[..., :, None] * outer + rdr * Rh)
+            + 2 * dc * (r_r_dr[..., :, None] * outer + rdr * Rh2)
+            + c * (-_hat(r_dr) + _hat(dr) @ Rh))
+    A_r = np.empty(r.shape + (3,))
+    for i in range(3):
+        e = np.zeros(3)
+        e[i] = step
+        plus = _body_rates(r + e, dr, ddr)[1]
+        minus = _body_rates(r - e, dr, ddr)[1]
+        A_r[..., i] = (plus - minus) / (2 * step)
+    return A_r, A_dr, A_ddr
+
+
+def _djr_times(r, v):
+    """``(dJ_r/dt) v`` along ``r' = v``."""
+    s = np.sum(r * r, axis=-1)
+    ds = 2 * np.sum(r * v, axis=-1)[..., None]
+    c = _coefficient(s, _C_SERIES, _c)[..., None]
+    db = _coefficient(s, _DB_SERIES, _db)[..., None]
+    dc = _coefficient(s, _DC_SERIES, _dc)[..., None]
+    r_v = _cross(r, v)
+    return -db * ds * r_v + dc * ds * _cross(r, r_v) + c * _cross(v, r_v)
+
+
+def _jr_inverse(r, x):
+    """``J_r(r)^{-1} x = x + r x x / 2 + d r x (r x x)`` (Sola et al. 2018, eq. 144)."""
+    d = _coefficient(np.sum(r * r, axis=-1), _D_SERIES, _d)[..., None]
+    r_x = _cross(r, x)
+    return x + 0.5 * r_x + d * _cross(r, r_x)
+
+
+def _exp_soa(r):
+    """exp(hat(r)) for rows r (3, m), as (3, 3, m): (1 - B s) I + B r r^T + A hat(r).
+
+    A = sin(t)/t and B = (1 - cos t)/t^2 = (sin(t/2)/(t/2))^2 / 2 have no
+    cancellation, so no Taylor branch is needed (t = 0 is set exactly).
+    """
+    s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    theta = np.sqrt(s)
+    zero = theta == 0.0
+    safe = np.where(zero, 1.0, theta)
+    A = np.where(zero, 1.0, np.sin(safe) / safe)
+    half = np.where(zero, 1.0, np.sin(0.5 * safe) / (0.5 * safe))
+    B = 0.5 * half * half
+    E = np.empty((3, 3, r.shape[1]))
+    diagonal = 1.0 - B * s
+    Br0, Br1 = B * r[0], B * r[1]
+    Ar0, Ar1, Ar2 = A * r[0], A * r[1], A * r[2]
+    E[0, 0] = diagonal + Br0 * r[0]
+    E[1, 1] = diagonal + Br1 * r[1]
+    E[2, 2] = diagonal + B * r[2] * r[2]
+    xy, xz, yz = Br0 * r[1], Br0 * r[2], Br1 * r[2]
+    E[0, 1], E[1, 0] = xy - Ar2, xy + Ar2
+    E[0, 2], E[2, 0] = xz + Ar1, xz - Ar1
+    E[1, 2], E[2, 1] = yz - Ar0, yz + Ar0
+    return E
+
+
+def _horner(c, x):
+    """sum_p c[:, p] x^p for coefficients c (D, P, m) ascending, x (m,) -> (D, m)."""
+    out = c[:, -1].copy()
+    for p in range(c.shape[1] - 2, -1, -1):
+        out *= x
+        out += c[:, p]
+    return out
+
+
+def _placement(gl, inverse):
+    """(rotation row, column), (translation row, column), (column, value) of an output row."""
+    def column(a, b):
+        return 4 * b + a if gl else 4 * a + b
+    rotation = [(3 * j + i if inverse else 3 * i + j, column(i, j)) for i in range(3) for j in range(3)]
+    translation = [(i, column(i, 3)) for i in range(3)]
+    constants = [(column(3, j), 0.0) for j in range(3)] + [(column(3, 3), 1.0)]
+    return rotation, translation, constants
+
+
+# --------------------------------------------------------------------------
+# Validation of what this class itself needs.
+
+def _checked_keys(keys):
+    keys = as_float_array(keys, "keys", (4, 4))
+    if keys.ndim != 3:
+        raise GlinterpError(f"keys must have shape (K, 4, 4), got shape {keys.shape}")
+    if len(keys) < 2:
+        raise GlinterpError(f"keys: the minimum-acceleration curve needs at least 2 keys, got {len(keys)}")
+    R = keys[:, :3, :3]
+    error = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(axis=(-1, -2))
+    det = np.linalg.det(R)
+    bottom = np.abs(keys[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=-1)
+    bad = np.flatnonzero((error > _RIGID_TOL) | (det <= 0) | (bottom > 0))
+    if bad.size:
+        k = int(bad[0])
+        raise GlinterpError(f"keys[{k}] is not rigid: |R^T R - I| = {error[k]:.3g}, det R = "
+                            f"{det[k]:.6g}, bottom row {keys[k, 3].tolist()} (need [0, 0, 0, 1])")
+    return keys.copy()
+
+
+def _checked_times(times, count):
+    times = as_float_array(times, "times")
+    if times.shape != (count,):
+        raise GlinterpError(f"times must have shape ({count},), one per key, got shape {times.shape}")
+    steps = np.diff(times)
+    if np.any(steps <= 0):
+        k = int(np.flatnonzero(steps <= 0)[0])
+        raise GlinterpError(f"times must be strictly increasing, got times[{k}] = {times[k]} "
+                            f"then times[{k + 1}] = {times[k + 1]}")
+    return times.copy()
+
+
+def _checked_subdivisions(value):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"subdivisions must be an int, got {type(value).__name__}")
+    if value < 1:
+        raise GlinterpError(f"subdivisions must be at least 1, got {value}")
+    return int(value)
+
+
+def _checked_starts(starts):
+    if starts is None:
+        return STARTS
+    if isinstance(starts, str):
+        raise TypeError("starts must be a sequence of names, not a str")
+    starts = tuple(starts)
+    unknown = [s for s in starts if s not in STARTS]
+    if unknown or not starts:
+        raise GlinterpError(f"starts must be a non-empty subset of {STARTS}, got {starts!r}")
+    return tuple(s for s in STARTS if s in starts)
