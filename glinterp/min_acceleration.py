@@ -62,7 +62,8 @@ import warnings
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-from scipy.linalg import solveh_banded
+from scipy.sparse import coo_matrix, diags
+from scipy.sparse.linalg import splu
 from scipy.spatial.transform import Rotation, RotationSpline
 
 from ._checks import as_float_array
@@ -164,6 +165,8 @@ class MinAccelerationCurve:
     _GAUSS_POINTS = 6
     _CHUNK = 4096
     _MAX_ITERATIONS = 200
+    _MAX_PIECE_ANGLE = 0.6 * np.pi
+    _MAX_SUBDIVISIONS = 32
 
     def __init__(self, times, keys, *, starts=None, subdivisions=None):
         keys = _checked_keys(keys)
@@ -172,11 +175,9 @@ class MinAccelerationCurve:
         starts = _checked_starts(starts)
         self.domain = (float(times[0]), float(times[-1]))
         self._key_times = times.copy()
+        nodes, cost, start, m = self._minimise(times, keys[:, :3, :3], starts, m)
         self._m = m
-        node_times = _node_times(times, m)
-        self.breaks = node_times
-        self._problem = _Problem(node_times, keys[:, :3, :3], m, self._GAUSS_POINTS)
-        nodes, cost, start = self._minimise(times, keys[:, :3, :3], starts)
+        self.breaks = _node_times(times, m)
         self.rotation_cost = cost
         self.start = start
         self._nodes = nodes
@@ -186,23 +187,52 @@ class MinAccelerationCurve:
     # ------------------------------------------------------------------
     # Build
 
-    def _minimise(self, times, rotations, starts):
+    def _minimise(self, times, rotations, starts, m):
+        """Minimise from every start to 1e-6, then polish the lowest (first on ties).
+
+        A piece must turn less than pi for its exponential coordinates to be
+        continuous in the node data; when a start's minimum has a piece
+        turning more than ``_MAX_PIECE_ANGLE`` (or the iteration fails, which
+        is how a piece crossing pi shows), that start is solved again with
+        twice the pieces per segment, up to ``_MAX_SUBDIVISIONS``.
+        """
+        problems = {}
         best = None
-        seen = []
         for name in starts:
-            initial = _start_rotations(name, times, rotations, self.breaks, self._m)
-            if initial is None or any(np.array_equal(initial, other) for other in seen):
-                continue
-            seen.append(initial)
-            nodes, cost = self._problem.solve(initial, self._MAX_ITERATIONS)
-            if best is None or cost < best[1]:
-                best = (nodes, cost, name)
-        return best
+            pieces = m
+            while True:
+                if pieces not in problems:
+                    problems[pieces] = _Problem(_node_times(times, pieces), rotations, pieces,
+                                                self._GAUSS_POINTS)
+                problem = problems[pieces]
+                initial = _start_rotations(name, times, rotations, _node_times(times, pieces), pieces)
+                if initial is None:
+                    break
+                try:
+                    nodes, cost = problem.solve(problem.initial_nodes(initial), self._MAX_ITERATIONS)
+                    failure = None
+                    if _max_piece_angle(nodes[0]) <= self._MAX_PIECE_ANGLE:
+                        if best is None or cost < best[1]:
+                            best = (nodes, cost, name, pieces)
+                        break
+                except GlinterpError as error:
+                    failure = error
+                if pieces * 2 > self._MAX_SUBDIVISIONS:
+                    if failure is not None and best is None:
+                        raise failure
+                    break
+                pieces *= 2
+        if best is None:
+            raise GlinterpError("keys: the minimum-acceleration solver found no curve whose pieces "
+                                "turn less than pi; none is returned")
+        nodes, cost, name, pieces = best
+        nodes, cost = problems[pieces].solve(nodes, self._MAX_ITERATIONS, polish=True)
+        return nodes, cost, name, pieces
 
     def _evaluation_table(self, nodes):
         """Per piece: R_i (9), r's power coefficients of dt^1..dt^5 (3 x 5), p's (3 x 4)."""
         R, omega, alpha = nodes
-        problem = self._problem
+        problem = _Problem(self.breaks, None, self._m, self._GAUSS_POINTS)
         q = problem.hermite_data(R[:-1], omega[:-1], alpha[:-1], R[1:], omega[1:], alpha[1:])
         h = problem.h
         powers = np.einsum("kp,skc->scp", _HERMITE, q)          # (P, 3, 6) in s
@@ -437,22 +467,21 @@ class _Problem:
         return (alpha * weights).reshape(P, -1), J.reshape(P, 3 * G, 18)
 
     def _normal_equations(self, nodes):
+        """Cost, gradient J^T r and the sparse normal matrix J^T J (CSC)."""
         r, J = self._local_jacobian(nodes)
         cols = self._columns
         valid = cols >= 0
         J = np.where(valid[:, None, :], J, 0.0)
-        H_local = np.einsum("pri,prj->pij", J, J)
-        g_local = np.einsum("pri,pr->pi", J, r)
+        H_local = np.matmul(np.swapaxes(J, 1, 2), J)
+        g_local = np.matmul(np.swapaxes(J, 1, 2), r[..., None])[..., 0]
         n = self.variables
-        u = self._bandwidth
-        g = np.zeros(n)
-        np.add.at(g, cols[valid], g_local[valid])
+        g = np.bincount(cols[valid], weights=g_local[valid], minlength=n)
         i = np.broadcast_to(cols[:, :, None], H_local.shape)
         j = np.broadcast_to(cols[:, None, :], H_local.shape)
-        keep = (i >= 0) & (j >= 0) & (i <= j)
-        band = np.zeros((u + 1, n))
-        np.add.at(band, (u + i[keep] - j[keep], j[keep]), H_local[keep])
-        return float(np.sum(r * r)), g, band
+        keep = (i >= 0) & (j >= 0)
+        H = coo_matrix((H_local[keep], (i[keep], j[keep])), shape=(n, n)).tocsc()
+        H.sum_duplicates()
+        return float(np.sum(r * r)), g, H
 
     def _apply(self, nodes, step):
         R, w, a = nodes
@@ -461,32 +490,62 @@ class _Problem:
         delta[free] = step[self._index[free]]
         return (R @ so3_exp(delta[:, 0:3]), w + delta[:, 3:6], a + delta[:, 6:9])
 
-    def solve(self, initial_rotations, max_iterations):
-        """Minimise from node rotations ``initial_rotations``; return (nodes, cost)."""
-        nodes = (initial_rotations, *_initial_rates(initial_rotations, self.h))
-        cost, g, band = self._normal_equations(nodes)
+    def initial_nodes(self, rotations):
+        """Node data (R, omega, alpha) from node rotations, rates by finite differences."""
+        rho = so3_log(np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:])
+        self._scale = float(np.sum(np.sum(rho * rho, axis=-1) / self.h ** 3)) + 1e-300
+        return (rotations, *_initial_rates(rotations, self.h))
+
+    def solve(self, nodes, max_iterations, *, polish=False):
+        """Minimise from node data ``nodes``; return (nodes, cost).
+
+        Stops when a step lowers the cost by at most 1e-6 of it (``polish``:
+        when every rotation increment is below 1e-11 rad, or below 1e-8 and
+        no longer shrinking), when the cost is
+        below 1e-24 of the scale ``sum |rho|^2 / h^3`` of the node increments
+        (a constant-rate turn), or when no damped step lowers it (the minimum
+        to rounding). Raises when ``max_iterations`` are used up.
+        """
+        cost, g, H = self._normal_equations(nodes)
         damping = 1e-3
-        u = self._bandwidth
+        rotation_columns = self._index[:, 0:3][self._index[:, 0:3] >= 0]
+        previous_turn = np.inf
         for _ in range(max_iterations):
-            diagonal = band[u].copy()
-            scale = max(diagonal.max(), 1e-300)
-            trial_band = band.copy()
-            trial_band[u] += damping * diagonal + 1e-15 * scale
-            step = solveh_banded(trial_band, -g)
+            diagonal = H.diagonal()
+            shift = damping * diagonal + 1e-15 * max(diagonal.max(), 1e-300)
+            # SuperLU in the natural order: the matrix is banded (each piece
+            # couples two nodes), so there is no fill beyond the band, O(K).
+            # (LAPACK's banded Cholesky calls threaded level-2 BLAS once per
+            # column, which is 10-100x slower on a loaded machine.)
+            step = splu(H + diags(shift), permc_spec="NATURAL").solve(-g)
             trial = self._apply(nodes, step)
             trial_cost = self.cost(trial)
-            if np.isfinite(trial_cost) and trial_cost <= cost:
+            # Near the minimum the cost is flat to rounding (a node error e
+            # changes it by ~e^2), so the polish accepts a step that raises it
+            # by rounding only: the Gauss-Newton steps, not the cost, then
+            # locate the minimum to ~1e-11.
+            slack = 1e-13 * cost if polish else 0.0
+            if np.isfinite(trial_cost) and trial_cost <= cost + slack:
                 decrease = cost - trial_cost
                 nodes = trial
-                done = decrease <= 1e-13 * cost or cost < 1e-28
-                cost, g, band = self._normal_equations(nodes)
+                turn = np.max(np.abs(step[rotation_columns]), initial=0.0)
+                if polish:
+                    # Done when the steps are tiny, or stop shrinking at the
+                    # noise floor of the finite-difference Jacobian.
+                    done = turn <= 1e-11 or (turn <= 1e-8 and turn >= 0.5 * previous_turn)
+                    previous_turn = turn
+                else:
+                    done = decrease <= 1e-6 * cost
+                cost, g, H = self._normal_equations(nodes)
                 damping = max(damping / 5, 1e-12)
-                if done or np.max(np.abs(step)) < 1e-13:
+                if done or cost <= 1e-24 * self._scale:
                     return nodes, cost
             else:
                 damping *= 4
                 if damping > 1e12:
-                    break
+                    return nodes, cost
+        if polish:           # already converged to 1e-6 of the cost; polishing is a bonus
+            return nodes, cost
         self._fail(g)
 
     def _fail(self, gradient):
@@ -512,6 +571,10 @@ def _initial_rates(R, h):
     omega[1:-1] = (hr * v[:-1] + hl * v[1:]) / (hl + hr)
     alpha[1:-1] = (v[1:] - v[:-1]) / (0.5 * (hl + hr))
     return omega, alpha
+
+
+def _max_piece_angle(R):
+    return float(np.max(np.linalg.norm(so3_log(np.swapaxes(R[:-1], -1, -2) @ R[1:]), axis=-1)))
 
 
 def _node_times(times, m):

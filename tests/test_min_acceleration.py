@@ -1,0 +1,300 @@
+"""The minimum-acceleration curve against independent references (tests/_optimal_reference.py,
+scipy's CubicSpline, Rotation, Slerp, and 8th-order finite differences)."""
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation, Slerp
+
+import glinterp
+from glinterp import GlinterpError
+from glinterp.min_acceleration import STARTS, MinAccelerationCurve
+
+from _optimal_reference import fd_rotation_cost, natural_angle_cost, optimal_rotation_cost
+
+# 8th-order central first and second differences, offsets -4..4.
+D1 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])
+D2 = np.array([-1 / 560, 8 / 315, -1 / 5, 8 / 5, -205 / 72, 8 / 5, -1 / 5, 8 / 315, -1 / 560])
+
+
+def rigid(rotations, positions=None, seed=0):
+    K = len(rotations)
+    keys = np.tile(np.eye(4), (K, 1, 1))
+    keys[:, :3, :3] = rotations
+    keys[:, :3, 3] = np.random.default_rng(seed).normal(size=(K, 3)) if positions is None else positions
+    return keys
+
+
+def random_keys(K, seed):
+    return rigid(Rotation.random(K, random_state=seed).as_matrix(), seed=seed)
+
+
+def random_walk(K, seed, low=20, high=60):
+    rng = np.random.default_rng(seed)
+    steps = Rotation.from_rotvec(_unit(rng, K - 1) * np.radians(rng.uniform(low, high, K - 1))[:, None])
+    R = [Rotation.identity()]
+    for step in steps:
+        R.append(R[-1] * step)
+    return rigid(Rotation.concatenate(R).as_matrix(), seed=seed)
+
+
+def _unit(rng, n):
+    v = rng.normal(size=(n, 3))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def body_acceleration(curve, t):
+    """d omega/dt at t from 8th-order central differences of the order-0 curve."""
+    step = 1e-3
+    samples = curve(t[None, :] + step * np.arange(-4, 5)[:, None])[..., :3, :3]
+    ddR = np.tensordot(D2, samples, axes=1) / step ** 2
+    X = np.swapaxes(samples[4], -1, -2) @ ddR
+    return 0.5 * np.stack([X[:, 2, 1] - X[:, 1, 2], X[:, 0, 2] - X[:, 2, 0], X[:, 1, 0] - X[:, 0, 1]], 1)
+
+
+def vee(X):
+    return 0.5 * np.stack([X[..., 2, 1] - X[..., 1, 2], X[..., 0, 2] - X[..., 2, 0],
+                           X[..., 1, 0] - X[..., 0, 1]], -1)
+
+
+# ----------------------------------------------------------------------------
+# Optimality
+
+def test_paper_keys_turn_at_a_constant_rate():
+    keys = glinterp.paper_interpolator().keys
+    curve = MinAccelerationCurve(np.linspace(0, 1, 4), keys)
+    assert curve.rotation_cost <= 1e-6
+    assert fd_rotation_cost(curve, curve.breaks) <= 1e-6
+    t = np.linspace(0, 1, 101)
+    M, dM = curve.derivatives(t, 1)
+    omega = vee(np.swapaxes(M[:, :3, :3], 1, 2) @ dM[:, :3, :3])
+    np.testing.assert_allclose(omega, np.tile([2 * np.pi, 0, 0], (101, 1)), atol=1e-9)
+
+
+@pytest.mark.parametrize("keys, times", [
+    (random_keys(4, 11), np.linspace(0, 1, 4)),
+    (random_keys(5, 12), np.array([0.0, 0.1, 0.45, 0.6, 1.0])),
+    (random_walk(6, 13), np.linspace(0, 1, 6)),
+    (random_walk(5, 14), np.array([0.0, 0.3, 0.4, 0.8, 1.0])),
+])
+def test_rotation_cost_within_0_2_percent_of_the_independent_optimum(keys, times):
+    curve = MinAccelerationCurve(times, keys)
+    optimum = optimal_rotation_cost(times, keys[:, :3, :3], m=16)
+    cost = fd_rotation_cost(curve, curve.breaks)
+    assert cost == pytest.approx(curve.rotation_cost, rel=1e-8)
+    assert optimum * (1 - 1e-3) <= cost <= optimum * 1.002
+
+
+def test_single_axis_keys_give_the_natural_cubic_spline_in_angle():
+    times = np.array([0.0, 0.2, 0.7, 0.8, 1.0])
+    angles = np.array([0.0, 1.5, -0.5, 2.0, 2.5])
+    axis = np.array([0.0, 0.6, 0.8])
+    keys = rigid(Rotation.from_rotvec(np.outer(angles, axis)).as_matrix())
+    curve = MinAccelerationCurve(times, keys)
+    t = np.linspace(0, 1, 777)
+    expected = Rotation.from_rotvec(np.outer(CubicSpline(times, angles, bc_type="natural")(t), axis))
+    # Equal to the solver's tolerance (the minimiser is located to ~1e-7 rad).
+    np.testing.assert_allclose(curve(t)[:, :3, :3], expected.as_matrix(), atol=1e-6)
+    assert curve.rotation_cost == pytest.approx(natural_angle_cost(times, angles), rel=1e-10)
+
+
+def test_translation_is_the_natural_cubic_spline():
+    keys = random_keys(6, 3)
+    times = np.array([0.0, 0.1, 0.3, 0.35, 0.8, 1.0])
+    curve = MinAccelerationCurve(times, keys)
+    t = np.linspace(0, 1, 500)
+    spline = CubicSpline(times, keys[:, :3, 3], bc_type="natural")
+    M, dM, ddM = curve.derivatives(t, 2)
+    np.testing.assert_allclose(M[:, :3, 3], spline(t), atol=1e-12)
+    np.testing.assert_allclose(dM[:, :3, 3], spline(t, 1), atol=1e-10)
+    np.testing.assert_allclose(ddM[:, :3, 3], spline(t, 2), atol=1e-8)
+
+
+def test_two_keys_give_the_geodesic_at_a_constant_rate():
+    keys = random_keys(2, 4)
+    curve = MinAccelerationCurve([0.5, 2.0], keys)
+    t = np.linspace(0.5, 2.0, 50)
+    expected = Slerp([0.5, 2.0], Rotation.from_matrix(keys[:, :3, :3]))(t).as_matrix()
+    np.testing.assert_allclose(curve(t)[:, :3, :3], expected, atol=1e-12)
+    assert curve.rotation_cost < 1e-20
+
+
+def test_the_lowest_minimum_does_not_depend_on_the_single_start():
+    keys = random_keys(5, 21)
+    times = np.linspace(0, 1, 5)
+    full = MinAccelerationCurve(times, keys)
+    t = np.linspace(0, 1, 300)
+    singles = [MinAccelerationCurve(times, keys, starts=[s]) for s in STARTS if s != "geodesic_long"]
+    for single in singles:
+        assert single.rotation_cost == pytest.approx(full.rotation_cost, rel=1e-9)
+        np.testing.assert_allclose(single(t), full(t), atol=1e-5)
+    reordered = MinAccelerationCurve(times, keys, starts=STARTS[::-1])
+    np.testing.assert_array_equal(reordered(t), full(t))
+
+
+def test_multi_start_keeps_the_lowest_of_several_minima():
+    # Keys 179 degrees apart and uneven times: the starts reach different minima.
+    R = Rotation.from_rotvec([[0, 0, 0], [np.radians(179), 0, 0], [np.radians(179), 1.4, 0],
+                              [0.3, 1.0, 2.0]]).as_matrix()
+    keys = rigid(R)
+    times = np.array([0.0, 0.15, 0.9, 1.0])
+    full = MinAccelerationCurve(times, keys)
+    costs = {s: MinAccelerationCurve(times, keys, starts=[s]).rotation_cost for s in STARTS}
+    assert full.rotation_cost == min(costs.values())
+    assert full.rotation_cost == costs[full.start]
+    optimum = optimal_rotation_cost(times, R, m=16)
+    assert optimum * (1 - 1e-3) <= fd_rotation_cost(full, full.breaks) <= optimum * 1.002
+
+
+# ----------------------------------------------------------------------------
+# Smoothness, keys, robustness
+
+def _check_c2_and_keys(curve, keys, times):
+    np.testing.assert_allclose(curve(times), keys, rtol=0, atol=1e-12)
+    inner = times[1:-1]
+    eps = 1e-9
+    _, _, left = curve.derivatives(inner - eps, 2)
+    _, _, right = curve.derivatives(inner + eps, 2)
+    M_l, M_r = curve(inner - eps), curve(inner + eps)
+
+    def alpha(M, ddM):
+        return vee(np.swapaxes(M[:, :3, :3], 1, 2) @ ddM[:, :3, :3])
+    jump = np.linalg.norm(alpha(M_l, left) - alpha(M_r, right), axis=1)
+    t = np.linspace(times[0], times[-1], 4001)
+    M, _, ddM = curve.derivatives(t, 2)
+    rms = np.sqrt(np.mean(np.sum(alpha(M, ddM) ** 2, axis=1)))
+    assert np.all(jump <= 1e-4 * rms)
+
+
+def _max_step_angle(curve, times, n):
+    R = curve(np.linspace(times[0], times[-1], n))[:, :3, :3]
+    return np.max(np.linalg.norm(Rotation.from_matrix(np.swapaxes(R[:-1], 1, 2) @ R[1:]).as_rotvec(), axis=1))
+
+
+def test_c2_at_every_key_and_through_every_key():
+    keys = random_walk(7, 5)
+    times = np.array([0.0, 0.1, 0.25, 0.5, 0.55, 0.8, 1.0])
+    _check_c2_and_keys(MinAccelerationCurve(times, keys), keys, times)
+
+
+def test_keys_exactly_180_degrees_apart_no_warning_no_jump_deterministic():
+    R = Rotation.from_rotvec([[0, 0, 0], [np.pi, 0, 0], [np.pi, np.pi / 2, 0], [0, 0, np.pi]]).as_matrix()
+    keys = rigid(R)
+    times = np.linspace(0, 1, 4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        curve = MinAccelerationCurve(times, keys)
+        again = MinAccelerationCurve(times, keys)
+    t = np.linspace(0, 1, 1001)
+    np.testing.assert_array_equal(curve(t), again(t))
+    _check_c2_and_keys(curve, keys, times)
+    _, dM = curve.derivatives(t, 1)
+    speed = np.linalg.norm(dM[:, :3, :3], axis=(1, 2)) / np.sqrt(2)
+    assert _max_step_angle(curve, times, 20001) <= 1.01 * speed.max() / 20000
+
+
+def test_one_hundred_random_keys():
+    keys = random_keys(100, 6)
+    times = np.linspace(0, 1, 100)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        curve = MinAccelerationCurve(times, keys)
+    _check_c2_and_keys(curve, keys, times)
+    assert np.all(np.isfinite(curve(np.linspace(0, 1, 10000))))
+    again = MinAccelerationCurve(times, keys)
+    np.testing.assert_array_equal(again(np.linspace(0, 1, 1000)), curve(np.linspace(0, 1, 1000)))
+
+
+# ----------------------------------------------------------------------------
+# Evaluation: write layouts, derivatives
+
+def test_write_layouts_match_call():
+    keys = random_keys(5, 8)
+    curve = MinAccelerationCurve(np.linspace(0, 1, 5), keys)
+    t = np.random.default_rng(0).uniform(0, 1, 9000)          # unsorted, over two chunks
+    M = curve(t)
+    for gl in (False, True):
+        for inverse in (False, True):
+            for dtype in (np.float64, np.float32):
+                out = np.zeros((t.size, 16) if gl else (t.size, 4, 4), dtype=dtype)
+                curve.write(t, out, gl=gl, inverse=inverse, zeroed=True)
+                expected = np.linalg.inv(M) if inverse else M
+                if gl:
+                    expected = np.swapaxes(expected, 1, 2).reshape(-1, 16)
+                tol = 1e-6 if dtype == np.float32 else 1e-12
+                np.testing.assert_allclose(out, expected.reshape(out.shape), atol=tol)
+    sorted_t = np.sort(t)
+    np.testing.assert_allclose(curve(sorted_t), M[np.argsort(t)], atol=1e-15)
+
+
+def test_derivatives_match_eighth_order_finite_differences():
+    keys = random_keys(5, 9)
+    times = np.array([0.0, 0.2, 0.5, 0.6, 1.0])
+    curve = MinAccelerationCurve(times, keys)
+    t = np.random.default_rng(1).uniform(0.01, 0.99, 200)
+    M, dM, ddM = curve.derivatives(t, 2)
+    step = 1e-4
+    samples = curve(t[None, :] + step * np.arange(-4, 5)[:, None])
+    np.testing.assert_allclose(M, samples[4], atol=1e-14)
+    np.testing.assert_allclose(dM, np.tensordot(D1, samples, axes=1) / step, atol=1e-7 * np.abs(dM).max())
+    np.testing.assert_allclose(ddM, np.tensordot(D2, samples, axes=1) / step ** 2,
+                               atol=1e-5 * np.abs(ddM).max())
+    assert np.all(dM[:, 3] == 0) and np.all(ddM[:, 3] == 0)
+    assert len(curve.derivatives(t, 0)) == 1 and len(curve.derivatives(t, 1)) == 2
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 2 ** 31 - 1))
+def test_moving_every_key_by_g_moves_the_curve_by_g(seed):
+    keys = random_keys(4, seed)
+    g = random_keys(1, seed + 1)[0]
+    times = np.linspace(0, 1, 4)
+    t = np.linspace(0, 1, 50)
+    a = MinAccelerationCurve(times, keys, starts=["geodesic"])
+    b = MinAccelerationCurve(times, g @ keys, starts=["geodesic"])
+    np.testing.assert_allclose(b(t), g @ a(t), atol=1e-7)
+
+
+# ----------------------------------------------------------------------------
+# Bad input
+
+def test_bad_input_names_the_argument():
+    keys = random_keys(3, 1)
+    with pytest.raises(GlinterpError, match="keys.*at least 2"):
+        MinAccelerationCurve([0.0], keys[:1])
+    bad = keys.copy()
+    bad[1, 0, 0] = np.nan
+    with pytest.raises(GlinterpError, match="keys must be finite"):
+        MinAccelerationCurve([0, 1, 2], bad)
+    bad = keys.copy()
+    bad[1, :3, :3] *= 1.1
+    with pytest.raises(GlinterpError, match=r"keys\[1\] is not rigid"):
+        MinAccelerationCurve([0, 1, 2], bad)
+    bad = keys.copy()
+    bad[2, :3, :3] = np.diag([1.0, 1.0, -1.0])
+    with pytest.raises(GlinterpError, match=r"keys\[2\] is not rigid"):
+        MinAccelerationCurve([0, 1, 2], bad)
+    with pytest.raises(GlinterpError, match="keys must have shape"):
+        MinAccelerationCurve([0, 1, 2], keys[:, :3])
+    with pytest.raises(GlinterpError, match="times must be strictly increasing"):
+        MinAccelerationCurve([0, 1, 1], keys)
+    with pytest.raises(GlinterpError, match="times must have shape"):
+        MinAccelerationCurve([0, 1], keys)
+    with pytest.raises(GlinterpError, match="starts"):
+        MinAccelerationCurve([0, 1, 2], keys, starts=["nope"])
+    with pytest.raises(TypeError, match="starts"):
+        MinAccelerationCurve([0, 1, 2], keys, starts="geodesic")
+    curve = MinAccelerationCurve([0, 1, 2], keys)
+    with pytest.raises(GlinterpError, match="order"):
+        curve.derivatives([0.5], 3)
+
+
+def test_a_solver_that_does_not_converge_raises_naming_the_keys():
+    class OneIteration(MinAccelerationCurve):
+        _MAX_ITERATIONS = 1
+    with pytest.raises(GlinterpError, match=r"keys: .*did not converge near keys \d+ and \d+"):
+        OneIteration(np.linspace(0, 1, 5), random_keys(5, 2))
