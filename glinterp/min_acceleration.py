@@ -20,7 +20,8 @@ the same in the body and the world frame.
 
 Representation (C2 by construction, exact analytic derivatives)
 ----------------------------------------------------------------
-Each segment between two keys is cut into ``SUBDIVISIONS`` equal pieces. At
+Each segment between two keys is cut into ``SUBDIVISIONS`` (4) equal pieces,
+more where the solution turns fast (no piece may turn more than 0.6 pi). At
 every node ``i`` (keys and sub-nodes) the curve stores the rotation ``R_i``, the
 body angular velocity ``omega_i`` and the body angular acceleration
 ``alpha_i``. On the piece ``[t_i, t_i + h]``,
@@ -175,9 +176,8 @@ class MinAccelerationCurve:
         starts = _checked_starts(starts)
         self.domain = (float(times[0]), float(times[-1]))
         self._key_times = times.copy()
-        nodes, cost, start, m = self._minimise(times, keys[:, :3, :3], starts, m)
-        self._m = m
-        self.breaks = _node_times(times, m)
+        nodes, cost, start, counts = self._minimise(times, keys[:, :3, :3], starts, m)
+        self.breaks, self._key_index = _node_times(times, counts)
         self.rotation_cost = cost
         self.start = start
         self._nodes = nodes
@@ -194,45 +194,50 @@ class MinAccelerationCurve:
         continuous in the node data; when a start's minimum has a piece
         turning more than ``_MAX_PIECE_ANGLE`` (or the iteration fails, which
         is how a piece crossing pi shows), that start is solved again with
-        twice the pieces per segment, up to ``_MAX_SUBDIVISIONS``.
+        twice the pieces in those segments (all segments after a failure), up
+        to ``_MAX_SUBDIVISIONS`` per segment.
         """
         problems = {}
         best = None
         for name in starts:
-            pieces = m
+            counts = np.full(len(times) - 1, m)
             while True:
-                if pieces not in problems:
-                    problems[pieces] = _Problem(_node_times(times, pieces), rotations, pieces,
-                                                self._GAUSS_POINTS)
-                problem = problems[pieces]
-                initial = _start_rotations(name, times, rotations, _node_times(times, pieces), pieces)
+                key = counts.tobytes()
+                if key not in problems:
+                    node_times, key_index = _node_times(times, counts)
+                    problems[key] = (_Problem(node_times, key_index, self._GAUSS_POINTS), node_times)
+                problem, node_times = problems[key]
+                initial = _start_rotations(name, times, rotations, node_times, problem.key_index)
                 if initial is None:
                     break
+                failure = None
                 try:
                     nodes, cost = problem.solve(problem.initial_nodes(initial), self._MAX_ITERATIONS)
-                    failure = None
-                    if _max_piece_angle(nodes[0]) <= self._MAX_PIECE_ANGLE:
+                    wide = _wide_segments(nodes[0], problem.key_index, self._MAX_PIECE_ANGLE)
+                    if not wide.any():
                         if best is None or cost < best[1]:
-                            best = (nodes, cost, name, pieces)
+                            best = (nodes, cost, name, counts)
                         break
                 except GlinterpError as error:
                     failure = error
-                if pieces * 2 > self._MAX_SUBDIVISIONS:
+                    wide = np.ones(len(counts), bool)
+                if np.any(counts[wide] * 2 > self._MAX_SUBDIVISIONS):
                     if failure is not None and best is None:
                         raise failure
                     break
-                pieces *= 2
+                counts = counts.copy()
+                counts[wide] *= 2
         if best is None:
             raise GlinterpError("keys: the minimum-acceleration solver found no curve whose pieces "
                                 "turn less than pi; none is returned")
-        nodes, cost, name, pieces = best
-        nodes, cost = problems[pieces].solve(nodes, self._MAX_ITERATIONS, polish=True)
-        return nodes, cost, name, pieces
+        nodes, cost, name, counts = best
+        nodes, cost = problems[counts.tobytes()][0].solve(nodes, self._MAX_ITERATIONS, polish=True)
+        return nodes, cost, name, counts
 
     def _evaluation_table(self, nodes):
         """Per piece: R_i (9), r's power coefficients of dt^1..dt^5 (3 x 5), p's (3 x 4)."""
         R, omega, alpha = nodes
-        problem = _Problem(self.breaks, None, self._m, self._GAUSS_POINTS)
+        problem = _Problem(self.breaks, self._key_index, self._GAUSS_POINTS)
         q = problem.hermite_data(R[:-1], omega[:-1], alpha[:-1], R[1:], omega[1:], alpha[1:])
         h = problem.h
         powers = np.einsum("kp,skc->scp", _HERMITE, q)          # (P, 3, 6) in s
@@ -372,10 +377,9 @@ class _Problem:
 
     _STEP = 1e-6
 
-    def __init__(self, node_times, key_rotations, m, gauss_points):
+    def __init__(self, node_times, key_index, gauss_points):
         self.h = np.diff(node_times)
-        self.key_rotations = key_rotations
-        self.m = m
+        self.key_index = key_index
         N = len(node_times)
         s, w = np.polynomial.legendre.leggauss(gauss_points)
         s = 0.5 * (s + 1.0)
@@ -388,7 +392,7 @@ class _Problem:
         self._basis = [powers @ _HERMITE.T, d_powers @ _HERMITE.T, dd_powers @ _HERMITE.T]
         self._weights = np.sqrt(self.h[:, None] * w[None, :])    # (P, G)
         is_key = np.zeros(N, bool)
-        is_key[::m] = True
+        is_key[key_index] = True
         free = np.ones((N, 9), bool)
         free[is_key, 0:3] = False
         free[[0, -1], 6:9] = False
@@ -553,10 +557,11 @@ class _Problem:
         per_node = np.zeros(self._index.shape)
         free = self._index >= 0
         per_node[free] = np.abs(gradient[self._index[free]])
-        segment = int(np.argmax(per_node.max(axis=1)[:-1]) // self.m)
+        node = int(np.argmax(per_node.max(axis=1)[:-1]))
+        segment = int(np.searchsorted(self.key_index, node, side="right")) - 1
         raise GlinterpError(
             f"keys: the minimum-acceleration solver did not converge near keys {segment} "
-            f"and {segment + 1} (of {len(self.key_rotations)}); the curve would not be "
+            f"and {segment + 1} (of {len(self.key_index)}); the curve would not be "
             f"optimal, so none is returned")
 
 
@@ -573,20 +578,26 @@ def _initial_rates(R, h):
     return omega, alpha
 
 
-def _max_piece_angle(R):
-    return float(np.max(np.linalg.norm(so3_log(np.swapaxes(R[:-1], -1, -2) @ R[1:]), axis=-1)))
+def _wide_segments(R, key_index, limit):
+    """Which segments have a piece turning more than ``limit`` (node rotations R)."""
+    angle = np.linalg.norm(so3_log(np.swapaxes(R[:-1], -1, -2) @ R[1:]), axis=-1)
+    return np.maximum.reduceat(angle, key_index[:-1]) > limit
 
 
-def _node_times(times, m):
-    u = np.arange(m) / m
-    inner = (times[:-1, None] + u[None, :] * np.diff(times)[:, None]).reshape(-1)
-    return np.concatenate([inner, times[-1:]])
+def _node_times(times, counts):
+    """Node times: segment k cut into ``counts[k]`` equal pieces; and the key nodes' indices."""
+    segment = np.repeat(np.arange(len(counts)), counts)
+    first = np.concatenate([[0], np.cumsum(counts)])
+    u = (np.arange(len(segment)) - first[segment]) / counts[segment]
+    inner = times[segment] + u * np.diff(times)[segment]
+    return np.concatenate([inner, times[-1:]]), first
 
 
-def _start_rotations(name, times, rotations, node_times, m):
+def _start_rotations(name, times, rotations, node_times, key_index):
     """Node rotations (N, 3, 3) of a starting curve, or None if it adds nothing."""
     K = len(rotations)
-    u = np.arange(m) / m
+    segment = np.repeat(np.arange(K - 1), np.diff(key_index))
+    u = (node_times[:-1] - times[segment]) / np.diff(times)[segment]
     if name in ("geodesic", "geodesic_long"):
         rho = so3_log(np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:])
         if name == "geodesic_long":
@@ -595,8 +606,8 @@ def _start_rotations(name, times, rotations, node_times, m):
             if not long.any():
                 return None
             rho[long] *= (1 - 2 * np.pi / angle[long])[:, None]
-        inner = rotations[:-1, None] @ so3_exp(u[None, :, None] * rho[:, None, :])
-        nodes = np.concatenate([inner.reshape(-1, 3, 3), rotations[-1:]])
+        inner = rotations[segment] @ so3_exp(u[:, None] * rho[segment])
+        nodes = np.concatenate([inner, rotations[-1:]])
     elif name == "natural":
         spline = CubicSpline(times, rotations.reshape(K, 9), axis=0, bc_type="natural")
         with warnings.catch_warnings():
@@ -605,7 +616,7 @@ def _start_rotations(name, times, rotations, node_times, m):
     else:
         spline = RotationSpline(times, Rotation.from_matrix(rotations))
         nodes = spline(node_times).as_matrix()
-    nodes[::m] = rotations               # the keys themselves, exactly
+    nodes[key_index] = rotations         # the keys themselves, exactly
     return np.ascontiguousarray(nodes)
 
 
