@@ -125,17 +125,17 @@ def plot_speed(path):
             continue
         lo, hi = curve.domain
         t = np.linspace(lo + 1e-4, hi - 1e-4, 1201)
-        if name == "geodesic":        # piecewise constant: keep the jumps visible
-            t = t[np.min(np.abs(t[:, None] - breaks[None, :]), axis=1) > 1e-3]
         cost = fd_rotation_cost(curve, breaks)
-        ax.plot(t, angular_speed(curve, t), ".", ms=1.5, label=f"{name}  (cost {cost:.4g})")
+        # The geodesic and min_acceleration coincide here (both 2 pi): dashes show both.
+        style = dict(ls="--", lw=3, dashes=(4, 4)) if name == "geodesic" else dict(lw=1.5)
+        ax.plot(t, angular_speed(curve, t), label=f"{name}  (cost {cost:.4g})", **style)
     for k in np.linspace(0, 1, 4):
         ax.axvline(k, color="red", lw=0.5, alpha=0.5)
     ax.set_xlabel("t")
     ax.set_ylabel("|omega(t)|  [rad per unit t]")
     ax.set_title("Angular speed, the paper's example (keys: red lines); "
                  "legend: integral |d omega/dt|^2", fontsize=9)
-    ax.legend(fontsize=8, markerscale=6)
+    ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path)
