@@ -20,14 +20,18 @@ Modules, one concept each:
 - :mod:`glinterp.gl`: module-level drop-in calls on a current interpolator, for
   PyOpenGL-style programs (import it explicitly: ``from glinterp.gl import *``)
 - :mod:`glinterp.errors`: :class:`GlinterpError`, :class:`ProjectionWarning`
+- :mod:`glinterp.keyframes`: keyframe files (JSON), also as ``Interpolator.save``/``load``
+- :mod:`glinterp.gltf`: :func:`export_gltf` (needs the ``gltf`` extra when called)
 """
 
 from .errors import GlinterpError, ProjectionWarning
 from .glmatrix import from_gl, look_at, rotation, to_gl, translation
+from .gltf import export_gltf
 from .interpolator import METHODS, Interpolator
 from .lie import between, compose, hat, inverse, se3_exp, se3_log, so3_exp, so3_log, vee
 from .paper import PAPER_KEYS, PAPER_MATRICES, paper_interpolator
 from .projection import project_se3, project_so3
+from . import keyframes
 
 __version__ = "0.1.0"
 
@@ -38,6 +42,7 @@ __all__ = [
     "translation", "rotation", "look_at", "to_gl", "from_gl",
     "PAPER_KEYS", "PAPER_MATRICES", "paper_interpolator",
     "GlinterpError", "ProjectionWarning",
+    "export_gltf", "keyframes",
     "show",
 ]
 

@@ -5,6 +5,7 @@ import numpy as np
 from .lie import so3_log
 from .piecewise import Piecewise
 from .sampling import PoseWriter, SE3Curve
+from .splines import closed_keys
 
 __all__ = ["GeodesicCurve"]
 
@@ -23,6 +24,11 @@ class GeodesicCurve(SE3Curve):
         Strictly increasing knots, K >= 2.
     keys : ndarray, shape (K, 4, 4)
         Rigid transforms (validated by the caller).
+    period : float, optional
+        Closed loop: the time, after ``times[-1]``, at which the curve is back
+        at ``keys[0]``; the closing segment from the last key to the first is
+        added (the same geodesic formula), and the curve runs over
+        ``[times[0], period]``.
 
     Notes
     -----
@@ -39,9 +45,14 @@ class GeodesicCurve(SE3Curve):
     >>> curve = GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
     >>> bool(np.allclose(curve(0.5), rotation(45, 0, 0, 1)))
     True
+    >>> loop = GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]), period=2.0)
+    >>> bool(np.allclose(loop(1.5), rotation(45, 0, 0, 1)))
+    True
     """
 
-    def __init__(self, times: np.ndarray, keys: np.ndarray):
+    def __init__(self, times: np.ndarray, keys: np.ndarray, *, period: float | None = None):
+        if period is not None:
+            times, keys = closed_keys(times, keys, period)
         self._times = times
         self._rotations = keys[:, :3, :3]
         self._translations = keys[:, :3, 3]

@@ -21,6 +21,13 @@ Calling a GL-style function with no current interpolator raises
 :class:`NoCurrentInterpolatorError` saying how to create one. The current
 interpolator is one per process (not per thread).
 
+Every GL-style function also takes ``interp=``, an explicit interpolator to
+act on instead of the current one, so a frame that draws several objects
+needs no switching: ``IgluLookAt(t, interp=camera)``,
+``IglMultInterpolated(t, interp=cube)``. ``from glinterp.gl import *``
+imports only the GL-style names of ``__all__``; ``current``, ``using`` and
+``apply_interpolated`` are imported by name.
+
 Applying to a live legacy context: :func:`IgluLookAt` with one number ``t`` and
 :func:`IglMultInterpolated` multiply the current GL matrix (of whatever
 ``glMatrixMode`` is active) by the interpolated matrix with ``glMultMatrixd``,
@@ -46,14 +53,17 @@ from .errors import GlinterpError
 from .glmatrix import to_gl
 from .interpolator import Interpolator
 
+# What `from glinterp.gl import *` brings into a ported program: the GL-style
+# names only. The generic ones (current, using, apply_interpolated) are
+# importable explicitly but would shadow common names in the program.
 __all__ = [
-    # choosing the current interpolator
-    "new_interpolator", "make_current", "current", "using",
-    # the paper's calls, forwarded to the current interpolator
+    # creating and choosing the current interpolator (as glXMakeCurrent)
+    "new_interpolator", "make_current",
+    # the paper's calls, forwarded to the current (or the given) interpolator
     "ILoadIdentity", "IglTranslated", "IglRotated", "IPushMatrix", "IgluLookAt",
     "inputdata", "getGLInterpolation",
     # applying the interpolated matrix, and modern (uniform) output
-    "IglMultInterpolated", "apply_interpolated", "column_major",
+    "IglMultInterpolated", "column_major",
     # errors
     "NoCurrentInterpolatorError", "GLContextError",
 ]
@@ -218,13 +228,29 @@ def using(interp: Interpolator | None):
         make_current(previous)
 
 
-# ----------------------------------------------------------------------
-# The paper's calls on the current interpolator. Explicit signatures (not
-# *args passthrough) so Python's own TypeError names these functions; the
-# Interpolator methods raise the TypeErrors naming the OpenGL signatures.
+def _target(interp: Interpolator | None) -> Interpolator:
+    """``interp`` if given (an Interpolator, else TypeError), else the current one."""
+    if interp is None:
+        return current()
+    if not isinstance(interp, Interpolator):
+        raise TypeError(f"interp must be a glinterp.Interpolator or None (the current one), "
+                        f"got {type(interp).__name__}")
+    return interp
 
-def ILoadIdentity() -> None:
+
+# ----------------------------------------------------------------------
+# The paper's calls on the current interpolator (or on interp=). Explicit
+# signatures (not *args passthrough) so Python's own TypeError names these
+# functions; the Interpolator methods raise the TypeErrors naming the OpenGL
+# signatures.
+
+def ILoadIdentity(*, interp: Interpolator | None = None) -> None:
     """Reset the current interpolator's active matrix (like ``glLoadIdentity``).
+
+    Parameters
+    ----------
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -243,10 +269,10 @@ def ILoadIdentity() -> None:
     >>> interp.active[0, 3]
     np.float64(0.0)
     """
-    current().ILoadIdentity()
+    _target(interp).ILoadIdentity()
 
 
-def IglTranslated(*args: float) -> None:
+def IglTranslated(*args: float, interp: Interpolator | None = None) -> None:
     """``IglTranslated(x, y, z)``: C <- C . T(x, y, z) on the current
     interpolator's active matrix, exactly as ``glTranslated``. Records only;
     nothing is sent to OpenGL.
@@ -255,6 +281,8 @@ def IglTranslated(*args: float) -> None:
     ----------
     *args : float
         ``x, y, z``.
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -273,10 +301,10 @@ def IglTranslated(*args: float) -> None:
     >>> interp.active[:3, 3].tolist()
     [1.0, 2.0, 3.0]
     """
-    current().IglTranslated(*args)
+    _target(interp).IglTranslated(*args)
 
 
-def IglRotated(*args: float) -> None:
+def IglRotated(*args: float, interp: Interpolator | None = None) -> None:
     """``IglRotated(angle, x, y, z)``: C <- C . R(angle in degrees, axis), exactly
     as ``glRotated`` (the axis is normalized; a zero axis is an error). Records
     only; nothing is sent to OpenGL.
@@ -285,6 +313,8 @@ def IglRotated(*args: float) -> None:
     ----------
     *args : float
         ``angle, x, y, z``.
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -303,10 +333,10 @@ def IglRotated(*args: float) -> None:
     >>> interp.active[0, 0].round(12)
     np.float64(-1.0)
     """
-    current().IglRotated(*args)
+    _target(interp).IglRotated(*args)
 
 
-def IPushMatrix(time: float | None = None) -> None:
+def IPushMatrix(time: float | None = None, *, interp: Interpolator | None = None) -> None:
     """Append the active matrix to the current interpolator as a keyframe
     (unlike ``glPushMatrix``, which saves it on the GL stack).
 
@@ -314,6 +344,8 @@ def IPushMatrix(time: float | None = None) -> None:
     ----------
     time : float, optional
         The key's time; give every key a time or none, strictly increasing.
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -332,10 +364,11 @@ def IPushMatrix(time: float | None = None) -> None:
     >>> len(interp)
     1
     """
-    current().IPushMatrix(time=time)
+    _target(interp).IPushMatrix(time=time)
 
 
-def IgluLookAt(*args: float, time: float | None = None, apply: bool | None = None) -> np.ndarray | None:
+def IgluLookAt(*args: float, time: float | None = None, apply: bool | None = None,
+               interp: Interpolator | None = None) -> np.ndarray | None:
     """Add a ``gluLookAt`` key, or apply the interpolated view where ``gluLookAt`` was.
 
     ``IgluLookAt(eyeX, eyeY, eyeZ, centerX, centerY, centerZ, upX, upY, upZ)``
@@ -346,6 +379,17 @@ def IgluLookAt(*args: float, time: float | None = None, apply: bool | None = Non
     ``gluLookAt``, multiplies the current GL matrix by it with
     ``glMultMatrixd`` (see :func:`IglMultInterpolated` for ``apply``). Without
     PyOpenGL installed it only returns the matrix.
+
+    Parameters
+    ----------
+    *args : float
+        Nine numbers (a key) or one (``t``).
+    time : float, optional
+        The new key's time (only with nine numbers).
+    apply : bool or None
+        As for :func:`IglMultInterpolated` (only with ``t``).
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -371,7 +415,7 @@ def IgluLookAt(*args: float, time: float | None = None, apply: bool | None = Non
     >>> gl.IgluLookAt(1.0, apply=False)[2, 3]
     np.float64(-7.0)
     """
-    interp = current()
+    interp = _target(interp)
     if len(args) != 1:
         if apply is not None:
             raise TypeError("IgluLookAt(eyeX, eyeY, eyeZ, centerX, centerY, centerZ, upX, upY, upZ) "
@@ -383,7 +427,8 @@ def IgluLookAt(*args: float, time: float | None = None, apply: bool | None = Non
     return matrix
 
 
-def IglMultInterpolated(t: float, apply: bool | None = None) -> np.ndarray:
+def IglMultInterpolated(t: float, apply: bool | None = None, *,
+                        interp: Interpolator | None = None) -> np.ndarray:
     """Apply the current interpolator's matrix at ``t`` where the keyed calls applied theirs.
 
     The object equivalent of ``IgluLookAt(t)``: put it where the original
@@ -398,6 +443,8 @@ def IglMultInterpolated(t: float, apply: bool | None = None) -> np.ndarray:
     apply : bool or None
         None (default): apply when PyOpenGL is installed, else only return the
         matrix. True: apply, PyOpenGL required. False: only return the matrix.
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -420,8 +467,10 @@ def IglMultInterpolated(t: float, apply: bool | None = None) -> np.ndarray:
     >>> _ = gl.make_current(paper_interpolator())
     >>> gl.IglMultInterpolated(0.0, apply=False)[:3, 3].tolist()
     [4.0, 0.0, 5.5]
+    >>> gl.IglMultInterpolated(1.0, apply=False, interp=paper_interpolator())[:3, 3].tolist()
+    [0.0, 4.0, 5.5]
     """
-    interp = current()
+    interp = _target(interp)
     matrix = interp(_gl_parameter(t, "IglMultInterpolated(t)"))
     _maybe_apply(matrix, apply, "IglMultInterpolated(t)")
     return matrix
@@ -431,7 +480,8 @@ def IglMultInterpolated(t: float, apply: bool | None = None) -> np.ndarray:
 apply_interpolated = IglMultInterpolated
 
 
-def inputdata(M: ArrayLike, *, time: float | None = None, project: bool = False) -> None:
+def inputdata(M: ArrayLike, *, time: float | None = None, project: bool = False,
+              interp: Interpolator | None = None) -> None:
     """Append a 4x4 rigid transform (math convention) to the current interpolator
     as a keyframe; see :meth:`glinterp.Interpolator.inputdata`.
 
@@ -440,6 +490,8 @@ def inputdata(M: ArrayLike, *, time: float | None = None, project: bool = False)
     M : array_like, shape (4, 4)
     time : float, optional
     project : bool
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -461,10 +513,11 @@ def inputdata(M: ArrayLike, *, time: float | None = None, project: bool = False)
     >>> len(interp)
     1
     """
-    current().inputdata(M, time=time, project=project)
+    _target(interp).inputdata(M, time=time, project=project)
 
 
-def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64) -> np.ndarray:
+def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64,
+                       interp: Interpolator | None = None) -> np.ndarray:
     """``n`` samples of the current interpolator, shape (n, 16), column-major:
     row k is ready for ``glLoadMatrixd``/``glMultMatrixd`` or a uniform
     (``dtype=np.float32`` for GPU upload).
@@ -473,6 +526,8 @@ def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64) -> np.ndarray:
     ----------
     n : int
     dtype : {numpy.float64, numpy.float32}
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -492,10 +547,11 @@ def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64) -> np.ndarray:
     >>> gl.getGLInterpolation(11).shape
     (11, 16)
     """
-    return current().getGLInterpolation(n, dtype=dtype)
+    return _target(interp).getGLInterpolation(n, dtype=dtype)
 
 
-def column_major(t: float, dtype: DTypeLike = np.float32) -> np.ndarray:
+def column_major(t: float, dtype: DTypeLike = np.float32, *,
+                 interp: Interpolator | None = None) -> np.ndarray:
     """The current interpolator's matrix at ``t`` as 16 column-major numbers.
 
     What ``glUniformMatrix4fv(loc, 1, GL_FALSE, ...)`` and a moderngl ``mat4``
@@ -506,6 +562,8 @@ def column_major(t: float, dtype: DTypeLike = np.float32) -> np.ndarray:
     t : float
         Inside the current interpolator's domain.
     dtype : {numpy.float32, numpy.float64}
+    interp : Interpolator, optional
+        Act on this interpolator instead of the current one.
 
     Returns
     -------
@@ -525,7 +583,7 @@ def column_major(t: float, dtype: DTypeLike = np.float32) -> np.ndarray:
     >>> gl.column_major(0.0)[12:].tolist()
     [4.0, 0.0, 5.5, 1.0]
     """
-    matrix = current()(_gl_parameter(t, "column_major(t)"))
+    matrix = _target(interp)(_gl_parameter(t, "column_major(t)"))
     return to_gl(matrix, dtype=_column_dtype(dtype))
 
 

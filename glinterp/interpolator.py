@@ -6,21 +6,30 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from ._checks import as_count, as_flag, as_float_array, as_metric, as_point3, as_scalar, as_times
+from .constant import ConstantCurve
 from .errors import GlinterpError
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
 from .lie import inverse
 from .projection import project_se3
 from .sampling import CHUNK, SE3Curve
-from .splines import BezierCurve, CardinalCurve, NaturalCurve
+from .splines import BezierCurve, CardinalCurve, NaturalCurve, cyclic_neighbours
 
-__all__ = ["Interpolator", "METHODS", "MIN_KEYS"]
+__all__ = ["Interpolator", "METHODS", "MIN_KEYS", "MIN_KEYS_CLOSED"]
 
 #: The interpolation methods, in the order of the paper.
 METHODS = ("natural", "cardinal", "bezier", "geodesic")
 
 #: How many keys each method needs to define a curve at all.
 MIN_KEYS = {"natural": 2, "cardinal": 4, "bezier": 2, "geodesic": 2}
+
+#: How many keys each method needs for a closed loop (``closed=True``). With
+#: two keys every closed method would only go back and forth between them
+#: (the periodic and the wrapped cardinal splines are symmetric about each key
+#: and stop there; the closed geodesic retraces its segment), which is no
+#: loop. Bezier has no closed form: one Bernstein curve is not periodic. A
+#: single key is the constant curve, closed or not.
+MIN_KEYS_CLOSED = {"natural": 3, "cardinal": 3, "geodesic": 3}
 
 # Curves whose coefficients reach this bound could overflow float64 when
 # evaluated (a few products and sums of them): refused with a clear error.
@@ -73,14 +82,27 @@ class Interpolator:
     from_look_at : sequence of bool, optional
         One flag per key in ``keys``: which keys are ``gluLookAt`` view
         matrices (see :attr:`is_view_path`). Default all False.
+    closed : bool
+        A closed loop: the curve returns to the first key with the same
+        smoothness as at every other key (natural: periodic spline, C2 at the
+        seam; cardinal: neighbours wrap round, every key interpolated, C1;
+        geodesic: the closing segment from the last key to the first). Needs
+        3 keys (:data:`MIN_KEYS_CLOSED`); ``bezier`` cannot be closed.
+    period : float, optional
+        For a closed loop whose keys have times: the time at which it is back
+        at the first key, after the last key time (required then). Without key
+        times the loop closes at t = 1 and ``period`` must not be given.
 
     Raises
     ------
     TypeError
-        A setting of the wrong type (``tension="x"``, ``interpolate_inverse=1``).
+        A setting of the wrong type (``tension="x"``, ``interpolate_inverse=1``,
+        ``closed=1``, ``period="2"``).
     GlinterpError
         A bad value, naming the argument: unknown method, a W that is not
-        symmetric positive definite, non-rigid keys, bad key times.
+        symmetric positive definite, non-rigid keys, bad key times, ``period``
+        without ``closed=True``, ``period`` missing or not after the last key
+        time, ``closed`` with ``bezier``.
 
     Notes
     -----
@@ -88,6 +110,16 @@ class Interpolator:
     [0, 1], unless key times are given; then ``t`` runs over [first, last]
     time. For ``cardinal`` the curve's keys 1 .. K-2 sit at [0, 1] (or their
     times) and ``t`` runs over that range.
+
+    Closed loops: the K keys sit at ``t_k = k / K`` and the loop is back at
+    key 0 at t = 1; with key times, ``t`` runs over [first time, ``period``].
+    A ``t`` outside that range wraps round: ``interp(t + L) == interp(t)``
+    with ``L = period - times[0]`` (1 without times). Open curves reject a
+    ``t`` outside their range.
+
+    One key: every method gives the constant curve at that key (a static
+    object or camera), with all derivatives zero. Its domain is (0, 1)
+    without a time and (time, time) with one (closed: (time, ``period``)).
 
     Every call copies what it is given, and adding a key or changing a
     setting rebuilds the curve on the next evaluation, never returning stale
@@ -112,11 +144,14 @@ class Interpolator:
     def __init__(self, method: str = "natural", *, W: ArrayLike | None = None,
                  tension: float = 0.0, interpolate_inverse: bool = False,
                  keys: ArrayLike | None = None, times: ArrayLike | None = None,
-                 from_look_at: Sequence[bool] | None = None):
+                 from_look_at: Sequence[bool] | None = None, closed: bool = False,
+                 period: float | None = None):
         self.method = method
         self.W = W
         self.tension = tension
         self.interpolate_inverse = interpolate_inverse
+        self.closed = closed
+        self.period = period
         self._active = np.eye(4)
         self._keys = []
         self._times = []          # one float or None per key
@@ -126,6 +161,7 @@ class Interpolator:
             self._add_many(keys, times, from_look_at)
         elif times is not None or from_look_at is not None:
             raise GlinterpError(f"{'times' if times is not None else 'from_look_at'} was given without keys")
+        self._check_loop_settings()
 
     # ------------------------------------------------------------------
     # Settings: validated on assignment; changing one rebuilds the curve.
@@ -191,13 +227,111 @@ class Interpolator:
         self._interpolate_inverse = as_flag(value, "interpolate_inverse")
         self._curve = None
 
+    @property
+    def closed(self) -> bool:
+        """Whether the curve is a closed loop (see the class notes).
+
+        >>> Interpolator(closed=True).closed
+        True
+        """
+        return self._closed
+
+    @closed.setter
+    def closed(self, value):
+        self._closed = as_flag(value, "closed")
+        self._curve = None
+
+    @property
+    def period(self) -> float | None:
+        """The time a closed loop with key times is back at the first key, or None.
+
+        >>> Interpolator(closed=True, period=4.0).period
+        4.0
+        """
+        return self._period
+
+    @period.setter
+    def period(self, value):
+        if value is not None:
+            value = as_scalar(value, "period")
+        self._period = value
+        self._curve = None
+
+    def save(self, path) -> "pathlib.Path":
+        """Write the keys and settings to the keyframe file ``path`` (JSON).
+
+        See :mod:`glinterp.keyframes` for the schema; :meth:`load` reads it
+        back exactly.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        pathlib.Path
+            The file written (atomically: a failure leaves no partial file).
+
+        Raises
+        ------
+        TypeError
+            ``path`` not a str or path.
+        GlinterpError
+            The folder does not exist or cannot be written.
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> from glinterp import paper_interpolator
+        >>> path = paper_interpolator().save(pathlib.Path(tempfile.mkdtemp()) / "paper.json")
+        >>> Interpolator.load(path)
+        <Interpolator natural: 4 keys without times, tension 0.0, interpolate_inverse False>
+        """
+        from . import keyframes     # keyframes imports this module
+        return keyframes.save(self, path)
+
+    @classmethod
+    def load(cls, path) -> "Interpolator":
+        """A new Interpolator from the keyframe file ``path`` (see :meth:`save`).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        Interpolator
+
+        Raises
+        ------
+        TypeError
+            ``path`` not a str or path.
+        GlinterpError
+            The file cannot be read or is not a valid keyframe file (naming
+            the field and the key index).
+
+        Examples
+        --------
+        >>> import pathlib, tempfile
+        >>> import numpy as np
+        >>> from glinterp import rotation
+        >>> loop = Interpolator("natural", closed=True, period=3.0, times=[0.0, 1.0, 2.0],
+        ...                     keys=[rotation(a, 0, 0, 1) for a in (0, 120, 240)])
+        >>> loaded = Interpolator.load(loop.save(pathlib.Path(tempfile.mkdtemp()) / "loop.json"))
+        >>> loaded.closed, loaded.period
+        (True, 3.0)
+        """
+        from . import keyframes
+        return keyframes.load(path)
+
     def copy(self, **changes) -> "Interpolator":
         """A new Interpolator with the same keys and settings, ``changes`` applied.
 
         Parameters
         ----------
         **changes
-            New values for ``method``, ``W``, ``tension``, ``interpolate_inverse``.
+            New values for ``method``, ``W``, ``tension``, ``interpolate_inverse``,
+            ``closed``, ``period``.
 
         Returns
         -------
@@ -218,7 +352,8 @@ class Interpolator:
         <Interpolator cardinal: 4 keys without times, tension 0.5, interpolate_inverse False>
         """
         settings = dict(method=self.method, W=self._W, tension=self.tension,
-                        interpolate_inverse=self.interpolate_inverse)
+                        interpolate_inverse=self.interpolate_inverse, closed=self.closed,
+                        period=self.period)
         unknown = set(changes) - set(settings)
         if unknown:
             raise TypeError(f"copy() got unknown setting(s) {sorted(unknown)}; "
@@ -230,6 +365,7 @@ class Interpolator:
         clone._keys = [k.copy() for k in self._keys]
         clone._times = list(self._times)
         clone._from_look_at = list(self._from_look_at)
+        clone._check_loop_settings()
         return clone
 
     # ------------------------------------------------------------------
@@ -580,7 +716,7 @@ class Interpolator:
         """
         curve = self._build()
         t_array = as_float_array(t, "t")
-        t_flat = _check_in_domain(t_array.reshape(-1), curve.domain)
+        t_flat = (_wrap_into if self._closed else _check_in_domain)(t_array.reshape(-1), curve.domain)
         return curve(t_flat).reshape(t_array.shape + (4, 4))
 
     def sample(self, n: int) -> np.ndarray:
@@ -728,6 +864,8 @@ class Interpolator:
             parts.append(f"W {self._W.tolist()}")
         parts.append(f"tension {self.tension!r}")
         parts.append(f"interpolate_inverse {self.interpolate_inverse}")
+        if self._closed:
+            parts.append("closed" if self._period is None else f"closed, period {self._period!r}")
         return f"<Interpolator {self.method}: {', '.join(parts)}>"
 
     # ------------------------------------------------------------------
@@ -800,6 +938,9 @@ class Interpolator:
     def _knots(self, count):
         if count and self._times[0] is not None:
             return np.array(self._times, dtype=np.float64)
+        if self._closed:
+            # K keys round a loop that closes at t = 1.
+            return np.arange(count) / max(count, 1)
         if self.method == "cardinal":
             # Keys 1 .. K-2 span [0, 1]; keys 0 and K-1 sit one spacing outside.
             spacing = 1.0 / max(count - 3, 1)
@@ -813,41 +954,93 @@ class Interpolator:
 
     def _make_curve(self):
         count = len(self._keys)
-        needed = MIN_KEYS[self.method]
+        self._check_loop_settings()
+        if count == 1:
+            return self._constant_curve()
+        needed = MIN_KEYS_CLOSED[self.method] if self._closed else MIN_KEYS[self.method]
         if count < needed:
-            hint = " (its first and last keys only shape the end tangents)" if self.method == "cardinal" else ""
+            hint = " (its first and last keys only shape the end tangents)" \
+                if self.method == "cardinal" and not self._closed else ""
+            kind = "a closed loop" if self._closed else "a motion"
             raise GlinterpError(
-                f"method {self.method!r} needs at least {needed} keys{hint}, got {count}: add keys "
+                f"method {self.method!r} needs at least {needed} keys{hint} for {kind} (one key gives "
+                f"a constant pose), got {count}: add keys "
                 "with IPushMatrix(), IgluLookAt(eye..., center..., up...) or inputdata(M)")
         keys = np.array(self._keys)
         times = self._knots(count)
+        period = self._loop_end(times) if self._closed else None
         with np.errstate(over="ignore", invalid="ignore"):
             if self.interpolate_inverse:
                 keys = inverse(keys, check=False)
                 _check_curve_bound(keys[:, :3, 3], "keys (their inverses' translations)")
-            curve = self._curve_of(times, keys)
+            curve = self._curve_of(times, keys, period)
         return _InverseCurve(curve) if self.interpolate_inverse else curve
 
-    def _curve_of(self, times, keys):
-        """The method's SE(3) curve of ``keys``; a clear error if it would overflow."""
-        _check_curve_bound(np.diff(keys[:, :3, 3], axis=0), "keys (the steps between their translations)")
+    def _constant_curve(self):
+        """One key: the constant curve at it, for every method (inverse or not)."""
+        key = self._keys[0]
+        start = 0.0 if self._times[0] is None else self._times[0]
+        end = self._loop_end(np.array([start])) if self._closed else (start if self._times[0] is not None else 1.0)
+        if not self.interpolate_inverse:
+            return ConstantCurve(key, (start, end))
+        # The curve of the inverted key, whose inverse is the user's key itself.
+        return _InverseCurve(ConstantCurve(inverse(key, check=False), (start, end), inverse_pose=key))
+
+    def _loop_end(self, times):
+        """Where a closed loop is back at key 0: ``period`` with key times, else 1."""
+        if self._times[0] is None:
+            return 1.0
+        if not self._period > times[-1]:
+            raise GlinterpError(f"period must be after the last key time {float(times[-1])!r}, "
+                                f"got {self._period!r}: it is the time at which the loop is back at key 0")
+        as_times(np.append(times, self._period), "period")
+        return self._period
+
+    def _check_loop_settings(self):
+        """The consistency of closed, period, method and key times (each valid alone)."""
+        if self._period is not None and not self._closed:
+            raise GlinterpError(f"period={self._period!r} was given but closed is False: period is the "
+                                "time at which a closed loop returns to its first key; pass closed=True "
+                                "(or period=None)")
+        if not self._closed:
+            return
+        if self.method not in MIN_KEYS_CLOSED:
+            raise GlinterpError(f"closed: method {self.method!r} cannot be closed (one Bernstein curve "
+                                f"is not periodic); closed loops take {', '.join(map(repr, MIN_KEYS_CLOSED))}")
+        if not self._keys:
+            return
+        if self._times[0] is None and self._period is not None:
+            raise GlinterpError(f"period={self._period!r} was given but the keys have no times: without key "
+                                "times a closed loop's K keys sit at t = k/K and it closes at t = 1; give "
+                                "every key a time, or pass period=None")
+        if self._times[0] is not None and self._period is None:
+            raise GlinterpError("period is missing: a closed loop whose keys have times needs period=, "
+                                f"the time after the last key ({self._times[-1]!r}) at which it is back "
+                                "at the first key")
+
+    def _curve_of(self, times, keys, period=None):
+        """The method's SE(3) curve of ``keys`` (closed at ``period`` if given);
+        a clear error if it would overflow."""
+        steps_of = np.concatenate([keys, keys[:1]]) if period is not None else keys
+        _check_curve_bound(np.diff(steps_of[:, :3, 3], axis=0), "keys (the steps between their translations)")
         if self.method == "geodesic":
-            curve = GeodesicCurve(times, keys)
+            curve = GeodesicCurve(times, keys, period=period)
             _check_curve_bound(curve.coefficient_bound(), "keys")
             return curve
         values = keys[:, :3, :].reshape(len(keys), 12)
         if self.method == "natural":
-            ambient = NaturalCurve(times, values)
+            ambient = NaturalCurve(times, values, period=period)
         elif self.method == "cardinal":
             # The Hermite coefficients are about (1 - tension) * slope * spacing:
             # refuse what would overflow before scipy sees a non-finite slope.
-            steps = np.abs(values[2:] - values[:-2]).max() * (np.diff(times).max() / (times[2:] - times[:-2]).min())
+            t_, v_ = (times, values) if period is None else cyclic_neighbours(times, values, period)
+            steps = np.abs(v_[2:] - v_[:-2]).max() * (np.diff(t_).max() / (t_[2:] - t_[:-2]).min())
             _check_curve_bound(steps, "keys")
             _check_curve_bound(abs(1.0 - self.tension) * steps, f"tension {self.tension!r}",
                                "choose a tension of smaller magnitude")
-            ambient = CardinalCurve(times, values, self.tension)
+            ambient = CardinalCurve(times, values, self.tension, period=period)
             if not _within_bound(ambient.coefficient_bound()) and \
-                    _within_bound(CardinalCurve(times, values, 0.0).coefficient_bound()):
+                    _within_bound(CardinalCurve(times, values, 0.0, period=period).coefficient_bound()):
                 _check_curve_bound(ambient.coefficient_bound(), f"tension {self.tension!r}",
                                    "choose a tension of smaller magnitude")
         else:
@@ -971,3 +1164,19 @@ def _check_in_domain(t, domain):
         bad = t[np.argmax(outside)]
         raise GlinterpError(f"t must lie in the curve's range [{start:g}, {end:g}], got {float(bad)!r}")
     return np.clip(t, start, end)
+
+
+def _wrap_into(t, domain):
+    """A closed loop's parameters wrapped into ``domain`` modulo its length;
+    the ``t`` inside it are returned unchanged."""
+    start, end = domain
+    outside = (t < start) | (t > end)
+    if not np.any(outside):
+        return t
+    with np.errstate(over="ignore", invalid="ignore"):
+        wrapped = start + np.mod(t - start, end - start)
+    if not np.isfinite(wrapped).all():
+        bad = t[np.argmax(~np.isfinite(wrapped))]
+        raise GlinterpError(f"t = {float(bad)!r} is too far from the loop's range [{start:g}, {end:g}] "
+                            "to wrap into it in float64")
+    return np.where(outside, np.clip(wrapped, start, end), t)

@@ -1,15 +1,16 @@
 """Keyframe files: an :class:`~glinterp.Interpolator`'s keys and settings as JSON.
 
-Schema (version 1); every field is required and no other is allowed::
+Schema (version 2); every field is required and no other is allowed::
 
     {
       "format": "glinterp-keyframes",
-      "version": 1,
+      "version": 2,
       "method": "natural",              # one of glinterp.METHODS
       "tension": 0.0,                   # cardinal tension (a number)
       "W": [[1.0, 0.0, 0.0], ...],      # 3x3 projection metric, row-major
       "interpolate_inverse": false,
-      "closed": false,                  # closed loops: not supported by this version
+      "closed": false,                  # a closed loop (Interpolator closed=)
+      "period": null,                   # or the time a closed loop with times closes
       "keys": [                         # K keys, each 4x4 row-major (math convention,
         [[1.0, 0.0, 0.0, 4.0],          # column vectors: the last column is the
          [0.0, 1.0, 0.0, 0.0],          # translation), rigid to 1e-6
@@ -19,6 +20,9 @@ Schema (version 1); every field is required and no other is allowed::
       "from_look_at": [false, ...]      # K flags: which keys came from IgluLookAt
     }
 
+Version 1 files, written before closed loops, have no ``period`` field (it
+is read as null) and are still read; files are always written as version 2.
+
 Numbers are written with ``repr`` precision (the shortest decimal that reads
 back as the same float64), so ``load(save(interp))`` reproduces the keys, the
 times and the settings bit for bit, and therefore the same samples. Loading is
@@ -27,7 +31,6 @@ and duplicate names rejected, and every problem a
 :class:`~glinterp.GlinterpError` naming the file, the field and the key index.
 """
 
-import inspect
 import json
 import numbers
 import os
@@ -43,9 +46,11 @@ from .interpolator import Interpolator
 __all__ = ["save", "load", "dumps", "loads", "FORMAT", "VERSION"]
 
 FORMAT = "glinterp-keyframes"
-VERSION = 1
-FIELDS = ("format", "version", "method", "tension", "W", "interpolate_inverse", "closed",
+VERSION = 2
+FIELDS = ("format", "version", "method", "tension", "W", "interpolate_inverse", "closed", "period",
           "keys", "times", "from_look_at")
+# The fields of each version this module reads.
+_VERSION_FIELDS = {1: tuple(name for name in FIELDS if name != "period"), 2: FIELDS}
 
 
 def dumps(interp: Interpolator) -> str:
@@ -69,7 +74,7 @@ def dumps(interp: Interpolator) -> str:
     --------
     >>> import glinterp
     >>> dumps(glinterp.paper_interpolator()).splitlines()[1:4]
-    ['  "format": "glinterp-keyframes",', '  "version": 1,', '  "method": "natural",']
+    ['  "format": "glinterp-keyframes",', '  "version": 2,', '  "method": "natural",']
     """
     if not isinstance(interp, Interpolator):
         raise TypeError(f"interp must be a glinterp.Interpolator, got {type(interp).__name__} {interp!r}")
@@ -81,7 +86,8 @@ def dumps(interp: Interpolator) -> str:
         "tension": float(interp.tension),
         "W": interp.W.tolist(),
         "interpolate_inverse": bool(interp.interpolate_inverse),
-        "closed": bool(getattr(interp, "closed", False)),
+        "closed": bool(interp.closed),
+        "period": interp.period,
         "keys": interp.keys.tolist(),
         "times": None if key_times is None else key_times.tolist(),
         "from_look_at": [bool(flag) for flag in interp.from_look_at],
@@ -196,26 +202,20 @@ def loads(text: str, *, source: str = "<string>") -> Interpolator:
 
 
 def _interpolator(document):
-    _check_fields(document)
+    version = _version(document)
+    _check_fields(document, _VERSION_FIELDS[version])
     if document["format"] != FORMAT:
         raise GlinterpError(f"format must be {FORMAT!r}, got {document['format']!r}")
-    version = document["version"]
-    if isinstance(version, bool) or not isinstance(version, int):
-        raise GlinterpError(f"version must be an integer, got {version!r}")
-    if version != VERSION:
-        raise GlinterpError(f"version {version} is not supported: this glinterp reads version {VERSION}")
     method = document["method"]
     if not isinstance(method, str):
         raise GlinterpError(f"method must be a string, got {method!r}")
     tension = _number(document["tension"], "tension")
     W = _matrix(document["W"], "W", 3)
     interpolate_inverse = _bool(document["interpolate_inverse"], "interpolate_inverse")
-    settings = dict(W=W, tension=tension, interpolate_inverse=interpolate_inverse)
-    if _bool(document["closed"], "closed"):
-        if "closed" not in inspect.signature(Interpolator).parameters:
-            raise GlinterpError("closed is true, but closed loops are not supported by this version "
-                                "of glinterp (Interpolator has no closed= setting)")
-        settings["closed"] = True
+    closed = _bool(document["closed"], "closed")
+    period = document.get("period")
+    period = None if period is None else _number(period, "period")
+    settings = dict(W=W, tension=tension, interpolate_inverse=interpolate_inverse, closed=closed, period=period)
     keys = document["keys"]
     if not isinstance(keys, list):
         raise GlinterpError(f"keys must be a list of 4x4 matrices, got {type(keys).__name__}")
@@ -227,13 +227,25 @@ def _interpolator(document):
     return Interpolator(method, keys=np.array(keys), times=times, from_look_at=flags, **settings)
 
 
-def _check_fields(document):
+def _version(document):
     if not isinstance(document, dict):
         raise GlinterpError(f"the file must hold a JSON object, got {type(document).__name__}")
-    unknown = [name for name in document if name not in FIELDS]
+    if "version" not in document:
+        raise GlinterpError("missing field(s) ['version']")
+    version = document["version"]
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise GlinterpError(f"version must be an integer, got {version!r}")
+    if version not in _VERSION_FIELDS:
+        raise GlinterpError(f"version {version} is not supported: this glinterp reads versions "
+                            f"{', '.join(map(str, _VERSION_FIELDS))}")
+    return version
+
+
+def _check_fields(document, fields):
+    unknown = [name for name in document if name not in fields]
     if unknown:
-        raise GlinterpError(f"unknown field(s) {unknown}; the fields are {list(FIELDS)}")
-    missing = [name for name in FIELDS if name not in document]
+        raise GlinterpError(f"unknown field(s) {unknown}; the fields are {list(fields)}")
+    missing = [name for name in fields if name not in document]
     if missing:
         raise GlinterpError(f"missing field(s) {missing}")
 

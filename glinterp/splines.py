@@ -20,7 +20,7 @@ from .piecewise import Piecewise, cubic_basis
 from .projection import project_se3
 from .sampling import PoseWriter, ambient_rows
 
-__all__ = ["CubicCurve", "NaturalCurve", "CardinalCurve", "BezierCurve"]
+__all__ = ["CubicCurve", "NaturalCurve", "CardinalCurve", "BezierCurve", "closed_keys", "cyclic_neighbours"]
 
 
 class CubicCurve:
@@ -127,18 +127,25 @@ class CubicCurve:
 
 
 class NaturalCurve(CubicCurve):
-    """C2 natural cubic spline through every key (second derivative 0 at both ends).
+    """C2 natural cubic spline through every key (second derivative 0 at both ends),
+    or, with ``period``, the periodic cubic spline of a closed loop.
 
     Parameters
     ----------
     times : ndarray, shape (K,)
-        Strictly increasing knots, K >= 2.
+        Strictly increasing knots, K >= 2 (K >= 3 with ``period``).
     values : ndarray, shape (K, D)
+    period : float, optional
+        Closed loop: the time, after ``times[-1]``, at which the curve is back
+        at ``values[0]``. The spline runs over ``[times[0], period]``.
 
     Notes
     -----
     Built with ``scipy.interpolate.CubicSpline(bc_type="natural")``; with two
-    keys it is the straight line between them.
+    keys it is the straight line between them. With ``period`` it is
+    ``CubicSpline(bc_type="periodic")`` on the keys plus the first key again at
+    ``period`` (:func:`closed_keys`): value, first and second derivative agree
+    at the seam, so the loop is C2 there as at every other key.
 
     Examples
     --------
@@ -146,10 +153,17 @@ class NaturalCurve(CubicCurve):
     >>> curve = NaturalCurve(np.array([0.0, 1.0, 2.0]), np.array([[0.0], [1.0], [0.0]]))
     >>> curve(1.0).tolist()
     [1.0]
+    >>> loop = NaturalCurve(np.array([0.0, 1.0, 2.0]), np.array([[0.0], [1.0], [0.0]]), period=3.0)
+    >>> loop.domain, loop(3.0).round(12).tolist()
+    ((0.0, 3.0), [0.0])
     """
 
-    def __init__(self, times: np.ndarray, values: np.ndarray):
-        super().__init__(CubicSpline(times, values, axis=0, bc_type="natural"), (times[0], times[-1]))
+    def __init__(self, times: np.ndarray, values: np.ndarray, *, period: float | None = None):
+        if period is None:
+            spline = CubicSpline(times, values, axis=0, bc_type="natural")
+        else:
+            spline = CubicSpline(*closed_keys(times, values, period), axis=0, bc_type="periodic")
+        super().__init__(spline, (times[0], times[-1] if period is None else period))
 
 
 class CardinalCurve(CubicCurve):
@@ -159,15 +173,22 @@ class CardinalCurve(CubicCurve):
     tangents. The tangent at key k is ``(1 - tension) (p[k+1] - p[k-1]) /
     (t[k+1] - t[k-1])`` per unit of t; on uniform knots of spacing h that is
     ``(1 - tension)/2 (p[k+1] - p[k-1])`` per unit segment, the textbook form
-    (tension 0 is Catmull-Rom).
+    (tension 0 is Catmull-Rom). With ``period`` (a closed loop) the
+    neighbours wrap round (:func:`cyclic_neighbours`): every key is
+    interpolated, the last one joined to the first, and the tangent at the
+    seam is the same on both sides (C1 there, as at every key).
 
     Parameters
     ----------
     times : ndarray, shape (K,)
         Strictly increasing knots, K >= 4. The curve runs over
-        ``[times[1], times[K-2]]``.
+        ``[times[1], times[K-2]]``. With ``period``: K >= 3, over
+        ``[times[0], period]``.
     values : ndarray, shape (K, D)
     tension : float
+    period : float, optional
+        Closed loop: the time, after ``times[-1]``, at which the curve is back
+        at ``values[0]``.
 
     Examples
     --------
@@ -175,12 +196,89 @@ class CardinalCurve(CubicCurve):
     >>> curve = CardinalCurve(np.arange(4.0), np.arange(4.0)[:, None], 0.0)
     >>> curve.domain, curve(1.5).tolist()
     ((1.0, 2.0), [1.5])
+    >>> loop = CardinalCurve(np.arange(3.0), np.array([[0.0], [1.0], [0.0]]), 0.0, period=3.0)
+    >>> loop.domain, loop(np.array([0.0, 1.0, 3.0])).ravel().tolist()
+    ((0.0, 3.0), [0.0, 1.0, 0.0])
     """
 
-    def __init__(self, times: np.ndarray, values: np.ndarray, tension: float):
+    def __init__(self, times: np.ndarray, values: np.ndarray, tension: float, *,
+                 period: float | None = None):
+        if period is not None:
+            times, values = cyclic_neighbours(times, values, period)
         slopes = (1.0 - tension) * (values[2:] - values[:-2]) / (times[2:] - times[:-2])[:, None]
         super().__init__(CubicHermiteSpline(times[1:-1], values[1:-1], slopes, axis=0),
                          (times[1], times[-2]))
+
+
+def closed_keys(times: np.ndarray, values: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """A closed loop's keys as an open sequence: the first key again at ``period``.
+
+    Parameters
+    ----------
+    times : ndarray, shape (K,)
+    values : ndarray, shape (K, ...)
+    period : float
+        After ``times[-1]`` (checked by the caller).
+
+    Returns
+    -------
+    times : ndarray, shape (K + 1,)
+    values : ndarray, shape (K + 1, ...)
+
+    Raises
+    ------
+    ValueError
+        If ``values`` is empty (numpy's error).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t, v = closed_keys(np.array([0.0, 1.0]), np.array([[5.0], [6.0]]), 2.0)
+    >>> t.tolist(), v.ravel().tolist()
+    ([0.0, 1.0, 2.0], [5.0, 6.0, 5.0])
+    """
+    return np.append(times, period), np.concatenate([values, values[:1]])
+
+
+def cyclic_neighbours(times: np.ndarray, values: np.ndarray,
+                      period: float) -> tuple[np.ndarray, np.ndarray]:
+    """A closed loop's keys with one wrapped neighbour before and two after.
+
+    The loop of length ``L = period - times[0]`` is extended to the knots
+    ``times[K-1] - L, times[0], ..., times[K-1], period, times[1] + L`` with
+    the values ``p[K-1], p[0], ..., p[K-1], p[0], p[1]``, so an open
+    neighbour-based construction (the cardinal spline) on them is the closed
+    one on ``[times[0], period]``.
+
+    Parameters
+    ----------
+    times : ndarray, shape (K,)
+        K >= 2.
+    values : ndarray, shape (K, ...)
+    period : float
+        After ``times[-1]`` (checked by the caller).
+
+    Returns
+    -------
+    times : ndarray, shape (K + 3,)
+    values : ndarray, shape (K + 3, ...)
+
+    Raises
+    ------
+    IndexError
+        Fewer than 2 keys.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t, v = cyclic_neighbours(np.array([0.0, 1.0, 2.0]), np.array([[0.0], [1.0], [2.0]]), 3.0)
+    >>> t.tolist(), v.ravel().tolist()
+    ([-1.0, 0.0, 1.0, 2.0, 3.0, 4.0], [2.0, 0.0, 1.0, 2.0, 0.0, 1.0])
+    """
+    length = period - times[0]
+    wrapped_times = np.concatenate([[times[-1] - length], times, [period, times[1] + length]])
+    wrapped_values = np.concatenate([values[-1:], values, values[:2]])
+    return wrapped_times, wrapped_values
 
 
 class BezierCurve:
