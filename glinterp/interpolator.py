@@ -941,7 +941,7 @@ class Interpolator:
         if self._closed:
             # K keys round a loop that closes at t = 1.
             return np.arange(count) / max(count, 1)
-        if self.method == "cardinal":
+        if self.method == "cardinal" and count > 1:   # (one key is a constant at t = 0)
             # Keys 1 .. K-2 span [0, 1]; keys 0 and K-1 sit one spacing outside.
             spacing = 1.0 / max(count - 3, 1)
             return (np.arange(count) - 1.0) * spacing

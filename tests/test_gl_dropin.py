@@ -134,14 +134,77 @@ def test_using_restores_the_previous_interpolator_even_after_an_error():
     assert ggl.current() is outer
 
 
-def test_star_import_gives_exactly_the_documented_names():
+def test_star_import_gives_exactly_the_gl_style_names():
     namespace = {}
     exec("from glinterp.gl import *", namespace)
     exported = set(namespace) - {"__builtins__"}
-    assert exported == set(ggl.__all__)
-    assert {"ILoadIdentity", "IglTranslated", "IglRotated", "IPushMatrix", "IgluLookAt",
-            "inputdata", "getGLInterpolation", "new_interpolator", "make_current", "current"} <= exported
-    assert "np" not in exported and "Interpolator" not in exported
+    assert exported == set(ggl.__all__) == {
+        "new_interpolator", "make_current",
+        "ILoadIdentity", "IglTranslated", "IglRotated", "IPushMatrix", "IgluLookAt",
+        "inputdata", "getGLInterpolation", "IglMultInterpolated", "column_major",
+        "NoCurrentInterpolatorError", "GLContextError"}
+    # Generic names stay out of a ported program's namespace, but import by name.
+    namespace = {}
+    exec("from glinterp.gl import current, using, apply_interpolated", namespace)
+    assert namespace["current"] is ggl.current and namespace["using"] is ggl.using
+    assert namespace["apply_interpolated"] is ggl.IglMultInterpolated
+
+
+# ----------------------------------------------------------------------
+# interp=: an explicit interpolator instead of the current one.
+
+def two_objects():
+    """A camera and a cube keyed through the module calls with interp=, none current."""
+    camera, cube = glinterp.Interpolator(interpolate_inverse=True), glinterp.Interpolator("geodesic")
+    ggl.IgluLookAt(0, 0, 10, 0, 0, 0, 0, 1, 0, interp=camera)
+    ggl.IgluLookAt(10, 0, 0, 0, 0, 0, 0, 1, 0, time=None, interp=camera)
+    for k in range(3):
+        ggl.ILoadIdentity(interp=cube)
+        ggl.IglTranslated(k, 0, 0, interp=cube)
+        ggl.IglRotated(45 * k, 0, 0, 1, interp=cube)
+        ggl.IPushMatrix(interp=cube)
+    ggl.inputdata(glinterp.translation(3, 0, 0), interp=cube)
+    return camera, cube
+
+
+def test_interp_keyword_keys_and_evaluates_without_a_current_interpolator(without_pyopengl):
+    camera, cube = two_objects()
+    with pytest.raises(ggl.NoCurrentInterpolatorError):
+        ggl.current()
+    assert len(camera) == 2 and camera.is_view_path and len(cube) == 4
+    np.testing.assert_allclose(cube.keys[2], glinterp.translation(2, 0, 0) @ glinterp.rotation(90, 0, 0, 1),
+                               rtol=0, atol=1e-15)
+    for t in (0.0, 0.4, 1.0):
+        assert ggl.IgluLookAt(t, interp=camera).tobytes() == camera(t).tobytes()
+        assert ggl.IglMultInterpolated(t, interp=cube).tobytes() == cube(t).tobytes()
+        assert ggl.column_major(t, interp=cube).tobytes() == cube(t).T.ravel().astype(np.float32).tobytes()
+    assert ggl.getGLInterpolation(5, dtype=np.float32, interp=cube).tobytes() == \
+        cube.getGLInterpolation(5, dtype=np.float32).tobytes()
+
+
+def test_interp_keyword_leaves_the_current_interpolator_alone():
+    current = ggl.new_interpolator()
+    camera, cube = two_objects()
+    assert ggl.current() is current and len(current) == 0
+    ggl.IPushMatrix()
+    assert len(current) == 1 and len(cube) == 4
+
+
+def test_a_frame_with_two_objects_applies_each_where_it_belongs(recording_gl):
+    fake = recording_gl()
+    camera, cube = two_objects()
+    view = ggl.IgluLookAt(0.5, interp=camera)
+    model = ggl.IglMultInterpolated(0.5, interp=cube)
+    assert len(fake.calls) == 2
+    np.testing.assert_array_equal(fake.calls[0], view.T.ravel())
+    np.testing.assert_array_equal(fake.calls[1], model.T.ravel())
+
+
+@pytest.mark.parametrize("name, args", FORWARDED_CALLS)
+def test_interp_keyword_must_be_an_interpolator(name, args):
+    with pytest.raises(TypeError, match=r"interp must be a glinterp\.Interpolator or None \(the current one\), "
+                                        r"got str"):
+        getattr(ggl, name)(*args, interp="camera")
 
 
 # ----------------------------------------------------------------------

@@ -1,6 +1,5 @@
 """Keyframe files: exact round trips, the committed example, strict loading."""
 
-import inspect
 import json
 import os
 from pathlib import Path
@@ -24,8 +23,11 @@ def same_interpolator(a, b):
     assert (a.key_times is None) == (b.key_times is None)
     if a.key_times is not None:
         assert a.key_times.tobytes() == b.key_times.tobytes()
-    assert (a.method, a.interpolate_inverse, a.from_look_at, a.is_view_path) == \
-        (b.method, b.interpolate_inverse, b.from_look_at, b.is_view_path)
+    assert (a.method, a.interpolate_inverse, a.from_look_at, a.is_view_path, a.closed) == \
+        (b.method, b.interpolate_inverse, b.from_look_at, b.is_view_path, b.closed)
+    assert (a.period is None) == (b.period is None)
+    if a.period is not None:
+        assert np.float64(a.period).tobytes() == np.float64(b.period).tobytes()
     assert a.W.tobytes() == b.W.tobytes()
     assert np.float64(a.tension).tobytes() == np.float64(b.tension).tobytes()
     if len(a) >= 4:
@@ -35,8 +37,9 @@ def same_interpolator(a, b):
 @settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(0, 7),
        method=st.sampled_from(glinterp.METHODS), tension=finite, offset=finite,
-       timed=st.booleans(), inverse=st.booleans(), flags=st.integers(0, 2**7 - 1))
-def test_round_trip_is_exact(tmp_path_factory, seed, count, method, tension, offset, timed, inverse, flags):
+       timed=st.booleans(), inverse=st.booleans(), flags=st.integers(0, 2**7 - 1), closed=st.booleans())
+def test_round_trip_is_exact(tmp_path_factory, seed, count, method, tension, offset, timed, inverse, flags,
+                             closed):
     rng = np.random.default_rng(seed)
     keys = np.zeros((count, 4, 4))
     keys[:, 3, 3] = 1.0
@@ -46,7 +49,10 @@ def test_round_trip_is_exact(tmp_path_factory, seed, count, method, tension, off
     A = rng.normal(size=(3, 3))
     W = A @ A.T + 0.5 * np.eye(3)
     times = np.cumsum(rng.uniform(1e-3, 5.0, size=count)) + offset if timed and count else None
+    closed = closed and method != "bezier"
+    period = float(times[-1] + rng.uniform(1e-3, 5.0)) if closed and times is not None else None
     original = glinterp.Interpolator(method, W=W, tension=tension, interpolate_inverse=inverse,
+                                     closed=closed, period=period,
                                      keys=keys if count else None, times=times,
                                      from_look_at=[bool(flags >> k & 1) for k in range(count)] if count else None)
     path = save(original, tmp_path_factory.mktemp("keys") / "keys.json")
@@ -78,7 +84,8 @@ def test_the_committed_example_is_the_papers_keys():
 def test_schema_fields_in_the_file():
     document = json.loads(dumps(glinterp.paper_interpolator()))
     assert tuple(document) == FIELDS
-    assert document["version"] == 1 and document["closed"] is False and document["times"] is None
+    assert document["version"] == 2 and document["closed"] is False and document["period"] is None
+    assert document["times"] is None
 
 
 # ----------------------------------------------------------------------
@@ -108,7 +115,7 @@ def test_malformed_json(tmp_path):
 
 
 @pytest.mark.parametrize("changes, match", [
-    ({"version": 2}, r"version 2 is not supported: this glinterp reads version 1"),
+    ({"version": 3}, r"version 3 is not supported: this glinterp reads versions 1, 2"),
     ({"version": "1"}, r"version must be an integer, got '1'"),
     ({"version": True}, r"version must be an integer, got True"),
     ({"format": "something"}, r"format must be 'glinterp-keyframes', got 'something'"),
@@ -118,6 +125,12 @@ def test_malformed_json(tmp_path):
     ({"tension": False}, r"tension must be a number, got False"),
     ({"interpolate_inverse": 0}, r"interpolate_inverse must be true or false, got 0"),
     ({"closed": "no"}, r"closed must be true or false, got 'no'"),
+    ({"period": "2"}, r"period must be a number, got '2'"),
+    ({"period": True}, r"period must be a number, got True"),
+    ({"period": 2.0}, r"period=2\.0 was given but closed is False"),
+    ({"closed": True, "period": 2.0}, r"period=2\.0 was given but the keys have no times"),
+    ({"closed": True, "times": [0, 1, 2, 3]}, r"period is missing: a closed loop whose keys have times"),
+    ({"closed": True, "method": "bezier"}, r"closed: method 'bezier' cannot be closed"),
     ({"W": [[1, 0, 0], [0, 1, 0]]}, r"W must be a 3x3 matrix"),
     ({"W": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}, r"W must be positive definite"),
     ({"W": [[1, 0, 0], [0, 1, 0], [0, 0, None]]}, r"W\[2\]\[2\] must be a number, got None"),
@@ -158,18 +171,41 @@ def test_missing_and_unknown_fields(tmp_path):
     document = paper_document()
     del document["times"]
     rejected(document, r"missing field\(s\) \['times'\]", tmp_path)
-    rejected(paper_document(period=2.0), r"unknown field\(s\) \['period'\]", tmp_path)
+    rejected(paper_document(speed=2.0), r"unknown field\(s\) \['speed'\]", tmp_path)
+    document = paper_document()
+    del document["version"]
+    rejected(document, r"missing field\(s\) \['version'\]", tmp_path)
 
 
-def test_closed_loops(tmp_path):
-    path = tmp_path / "closed.json"
-    path.write_text(json.dumps(paper_document(closed=True)))
-    if "closed" in inspect.signature(glinterp.Interpolator).parameters:
-        assert load(path).closed is True
-    else:
-        with pytest.raises(glinterp.GlinterpError,
-                           match=r"closed is true, but closed loops are not supported by this version"):
-            load(path)
+def test_closed_loops_round_trip_exactly(tmp_path):
+    loop = glinterp.Interpolator("cardinal", closed=True, period=7.1, tension=0.2)
+    for k, time in enumerate([0.0, 1.3, 2.9, 5.0]):
+        loop.ILoadIdentity()
+        loop.IglRotated(90 * k, 0, 0, 1)
+        loop.IglTranslated(3, 0, 0)
+        loop.IPushMatrix(time=time)
+    path = loop.save(tmp_path / "loop.json")
+    document = json.loads(path.read_text())
+    assert document["closed"] is True and document["period"] == 7.1
+    loaded = glinterp.Interpolator.load(path)
+    same_interpolator(loaded, loop)
+    assert (loaded.closed, loaded.period, loaded.domain) == (True, 7.1, (0.0, 7.1))
+    uniform = glinterp.Interpolator("natural", keys=loop.keys, closed=True)
+    same_interpolator(glinterp.Interpolator.load(uniform.save(tmp_path / "uniform.json")), uniform)
+
+
+def test_version_1_files_are_still_read(tmp_path):
+    """Files written before closed loops: version 1, no period field."""
+    document = paper_document(version=1, closed=True)
+    del document["period"]
+    path = tmp_path / "v1.json"
+    path.write_text(json.dumps(document))
+    loaded = load(path)
+    assert (loaded.closed, loaded.period) == (True, None)
+    np.testing.assert_array_equal(loaded.keys, glinterp.paper_interpolator().keys)
+    rejected(paper_document(version=1), r"unknown field\(s\) \['period'\]", tmp_path)
+    # Saving writes the current version.
+    assert json.loads(dumps(loaded))["version"] == 2
 
 
 def test_unreadable_files(tmp_path):
