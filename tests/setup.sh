@@ -3,7 +3,8 @@
 # llvmpipe for headless rendering, GLU for the legacy-OpenGL tests, Xvfb for
 # real windows), then a fresh virtual environment in .venv with glinterp
 # installed from this checkout (a real, non-editable install) with the extras
-# the tests use: viewer (moderngl, glfw, pyrr, Pillow), test, plot and gltf.
+# the tests use: viewer (moderngl, glfw, pyrr, Pillow), test, plot and gltf,
+# then node and the npm packages of tests/js (tests/js/install.sh).
 # Used by tests/run.sh and examples/demo.sh; safe to run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,3 +32,6 @@ echo "setup: creating a fresh virtual environment in .venv with $("$python" --ve
 # A build/ left by an earlier build could put files deleted since into the wheel.
 rm -rf build
 .venv/bin/python -m pip install -q ".[viewer,test,plot,gltf]"
+# node, npm and the pinned npm packages (gltf-validator, three) that the glTF
+# tests run; they fail rather than skip without them.
+bash tests/js/install.sh

@@ -237,3 +237,20 @@ def test_save_errors_and_atomicity(tmp_path, monkeypatch):
         save(paper, target)
     assert target.read_text() == "old"
     assert [p.name for p in tmp_path.iterdir()] == ["keys.json"]
+
+
+def test_the_committed_closed_orbit_is_the_example_scenes_camera():
+    import runpy
+    root = Path(__file__).parent.parent
+    scene = runpy.run_path(str(root / "examples" / "scenes" / "closed_orbit.py"))
+    path = root / "examples" / "keys" / "closed_orbit.json"
+    loaded = glinterp.Interpolator.load(path)
+    # (Not bit for bit: the scene's math.cos may differ in the last bit on another libm.)
+    np.testing.assert_allclose(loaded.keys, scene["camera"].keys, rtol=0, atol=1e-14)
+    assert loaded.from_look_at == scene["camera"].from_look_at
+    assert loaded.closed and loaded.is_view_path and loaded.interpolate_inverse
+    # The eye circles the cubes' centre at radius 12 within 0.5 %, through the seam.
+    eyes = loaded.eye_positions(2001)
+    radius = np.linalg.norm(eyes[:, :2] - 2.0, axis=-1)
+    assert np.all(np.abs(radius - 12.0) <= 0.005 * 12.0)
+    np.testing.assert_allclose(eyes[-1], eyes[0], rtol=0, atol=1e-12)
