@@ -40,6 +40,8 @@ class ConstantCurve(SE3Curve):
     [[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]
     >>> [float(np.abs(d).max()) for d in curve.derivatives(np.array([0.5]), 2)[1:]]
     [0.0, 0.0]
+    >>> curve.breaks.tolist()
+    [0.0, 1.0]
     """
 
     def __init__(self, pose: np.ndarray, domain: tuple[float, float], *,
@@ -47,6 +49,8 @@ class ConstantCurve(SE3Curve):
         self._pose = np.array(pose, dtype=np.float64)
         self._inverse = se3_inverse(self._pose) if inverse_pose is None else np.array(inverse_pose, dtype=np.float64)
         self.domain = (float(domain[0]), float(domain[1]))
+        #: The curve's piece bounds: one piece over the whole domain.
+        self.breaks = np.array(self.domain)
 
     def write(self, t: np.ndarray, out: np.ndarray, *, gl: bool = False, inverse: bool = False,
               zeroed: bool = False) -> None:

@@ -467,7 +467,7 @@ def IglMultInterpolated(t: float, apply: bool | None = None, *,
     >>> _ = gl.make_current(paper_interpolator())
     >>> gl.IglMultInterpolated(0.0, apply=False)[:3, 3].tolist()
     [4.0, 0.0, 5.5]
-    >>> gl.IglMultInterpolated(1.0, apply=False, interp=paper_interpolator())[:3, 3].tolist()
+    >>> gl.IglMultInterpolated(1.0, apply=False, interp=paper_interpolator())[:3, 3].round(12).tolist()
     [0.0, 4.0, 5.5]
     """
     interp = _target(interp)
