@@ -90,8 +90,9 @@ class Interpolator:
         3 keys (:data:`MIN_KEYS_CLOSED`); ``bezier`` cannot be closed.
     period : float, optional
         For a closed loop whose keys have times: the time at which it is back
-        at the first key, after the last key time (required then). Without key
-        times the loop closes at t = 1 and ``period`` must not be given.
+        at the first key, positive and after the last key time (required
+        then). Without key times the loop closes at t = 1 and ``period`` must
+        not be given.
 
     Raises
     ------
@@ -254,6 +255,9 @@ class Interpolator:
     def period(self, value):
         if value is not None:
             value = as_scalar(value, "period")
+            if not value > 0.0:
+                raise GlinterpError(f"period must be positive (the time, after the last key, at which "
+                                    f"the loop is back at its first key), got {value!r}")
         self._period = value
         self._curve = None
 

@@ -142,7 +142,7 @@ def test_natural_loop_is_scipys_periodic_spline_projected(timed):
     rng = np.random.default_rng(21)
     keys = random_rigid(rng, 5, spread=4.0)
     W = random_spd(rng)
-    times = np.array([-1.0, -0.2, 0.5, 1.0, 2.2]) if timed else np.arange(5) / 5
+    times = np.array([-1.0, -0.2, 0.5, 1.0, 2.2]) if timed else np.arange(5) / 5    # may start before 0
     period = 3.0 if timed else 1.0
     loop = Interpolator("natural", keys=keys, closed=True, W=W, times=times if timed else None,
                         period=period if timed else None)
@@ -282,7 +282,9 @@ def test_closed_and_period_are_settings_kept_by_copy_and_shown_in_repr():
     (dict(closed="yes"), TypeError, r"closed must be True or False, got (int|str)"),
     (dict(closed=True, period="2"), TypeError, r"period"),
     (dict(closed=True, period=float("nan")), GlinterpError, r"period"),
-    (dict(closed=True, period=float("inf")), GlinterpError, r"period"),
+    (dict(closed=True, period=float("inf")), GlinterpError, r"period must be finite"),
+    (dict(closed=True, period=0.0), GlinterpError, r"period must be positive .*got 0\.0"),
+    (dict(closed=True, period=-2), GlinterpError, r"period must be positive .*got -2\.0"),
     (dict(period=2.0), GlinterpError, r"period=2\.0 was given but closed is False"),
     (dict(closed=True, method="bezier"), GlinterpError, r"closed: method 'bezier' cannot be closed"),
 ])
@@ -298,7 +300,7 @@ def test_period_against_the_key_times():
     times = [0.0, 1.0, 2.0]
     with pytest.raises(GlinterpError, match=r"period is missing: a closed loop whose keys have times needs period="):
         Interpolator("natural", keys=keys, times=times, closed=True)
-    for period in (2.0, 1.5, -1.0):
+    for period in (2.0, 1.5, 1e-3):
         with pytest.raises(GlinterpError, match=r"period must be after the last key time 2\.0"):
             Interpolator("natural", keys=keys, times=times, closed=True, period=period).sample(3)
     with pytest.raises(GlinterpError, match=r"period=3\.0 was given but the keys have no times"):

@@ -50,7 +50,7 @@ def test_round_trip_is_exact(tmp_path_factory, seed, count, method, tension, off
     W = A @ A.T + 0.5 * np.eye(3)
     times = np.cumsum(rng.uniform(1e-3, 5.0, size=count)) + offset if timed and count else None
     closed = closed and method != "bezier"
-    period = float(times[-1] + rng.uniform(1e-3, 5.0)) if closed and times is not None else None
+    period = float(max(times[-1], 0.0) + rng.uniform(1e-3, 5.0)) if closed and times is not None else None
     original = glinterp.Interpolator(method, W=W, tension=tension, interpolate_inverse=inverse,
                                      closed=closed, period=period,
                                      keys=keys if count else None, times=times,
