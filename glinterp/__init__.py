@@ -12,6 +12,7 @@ Modules, one concept each:
 - :mod:`glinterp.projection`: ``project_so3``, ``project_se3``
 - :mod:`glinterp.splines`: the ambient splines (natural, cardinal, Bezier)
 - :mod:`glinterp.geodesic`: the piecewise SE(3) geodesic
+- :mod:`glinterp.constant`: the constant curve of a single key
 - :mod:`glinterp.piecewise`: segment look-up shared by every curve
 - :mod:`glinterp.sampling`: the fast chunked writer (evaluate, project, lay out)
 - :mod:`glinterp.glmatrix`: OpenGL/GLU matrices, column-major conversion

@@ -250,7 +250,8 @@ def ILoadIdentity(*, interp: Interpolator | None = None) -> None:
     Parameters
     ----------
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -282,7 +283,8 @@ def IglTranslated(*args: float, interp: Interpolator | None = None) -> None:
     *args : float
         ``x, y, z``.
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -314,7 +316,8 @@ def IglRotated(*args: float, interp: Interpolator | None = None) -> None:
     *args : float
         ``angle, x, y, z``.
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -345,7 +348,8 @@ def IPushMatrix(time: float | None = None, *, interp: Interpolator | None = None
     time : float, optional
         The key's time; give every key a time or none, strictly increasing.
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -389,7 +393,8 @@ def IgluLookAt(*args: float, time: float | None = None, apply: bool | None = Non
     apply : bool or None
         As for :func:`IglMultInterpolated` (only with ``t``).
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -444,7 +449,8 @@ def IglMultInterpolated(t: float, apply: bool | None = None, *,
         None (default): apply when PyOpenGL is installed, else only return the
         matrix. True: apply, PyOpenGL required. False: only return the matrix.
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -491,7 +497,8 @@ def inputdata(M: ArrayLike, *, time: float | None = None, project: bool = False,
     time : float, optional
     project : bool
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -527,7 +534,8 @@ def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64,
     n : int
     dtype : {numpy.float64, numpy.float32}
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------
@@ -563,7 +571,8 @@ def column_major(t: float, dtype: DTypeLike = np.float32, *,
         Inside the current interpolator's domain.
     dtype : {numpy.float32, numpy.float64}
     interp : Interpolator, optional
-        Act on this interpolator instead of the current one.
+        Act on this interpolator instead of the current one (then none
+        needs to be current); a TypeError if it is not an Interpolator.
 
     Returns
     -------

@@ -1,5 +1,7 @@
 """The keyframe :class:`Interpolator`, with the paper's OpenGL-style calls."""
 
+import os
+import pathlib
 from collections.abc import Sequence
 
 import numpy as np
@@ -116,7 +118,9 @@ class Interpolator:
     key 0 at t = 1; with key times, ``t`` runs over [first time, ``period``].
     A ``t`` outside that range wraps round: ``interp(t + L) == interp(t)``
     with ``L = period - times[0]`` (1 without times). Open curves reject a
-    ``t`` outside their range.
+    ``t`` outside their range. ``sample(n)`` spans the closed range, so its
+    first and last poses are equal and a polyline through ``positions(n)``
+    closes; for seamless playback step ``t`` by ``L / n`` and let it wrap.
 
     One key: every method gives the constant curve at that key (a static
     object or camera), with all derivatives zero. Its domain is (0, 1)
@@ -261,7 +265,7 @@ class Interpolator:
         self._period = value
         self._curve = None
 
-    def save(self, path) -> "pathlib.Path":
+    def save(self, path: "str | os.PathLike") -> "pathlib.Path":
         """Write the keys and settings to the keyframe file ``path`` (JSON).
 
         See :mod:`glinterp.keyframes` for the schema; :meth:`load` reads it
@@ -295,7 +299,7 @@ class Interpolator:
         return keyframes.save(self, path)
 
     @classmethod
-    def load(cls, path) -> "Interpolator":
+    def load(cls, path: "str | os.PathLike") -> "Interpolator":
         """A new Interpolator from the keyframe file ``path`` (see :meth:`save`).
 
         Parameters
