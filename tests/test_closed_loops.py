@@ -338,3 +338,21 @@ def test_cardinal_loop_needs_fewer_keys_than_the_open_cardinal_curve():
         Interpolator("cardinal", keys=keys).sample(3)
     np.testing.assert_allclose(Interpolator("cardinal", keys=keys, closed=True)(np.arange(3) / 3), keys,
                                rtol=0, atol=1e-12)
+
+
+@settings(max_examples=25, deadline=None)
+@given(method=st.sampled_from(CLOSED_METHODS), seed=st.integers(0, 2**31 - 1), count=st.integers(3, 7))
+def test_closed_loops_are_left_invariant_rigid_and_pass_through_every_key(method, seed, count):
+    rng = np.random.default_rng(seed)
+    keys = random_rigid(rng, count, spread=3.0)
+    times = np.cumsum(rng.uniform(0.2, 2.0, count))
+    period = float(times[-1] + rng.uniform(0.2, 2.0))
+    g = random_rigid(rng, 1, spread=3.0)[0]
+    loop = Interpolator(method, keys=keys, times=times, period=period, closed=True)
+    moved = Interpolator(method, keys=g @ keys, times=times, period=period, closed=True)
+    t = rng.uniform(times[0], period, 50)
+    poses = loop(t)
+    np.testing.assert_allclose(moved(t), g @ poses, rtol=0, atol=1e-10)
+    assert np.abs(np.swapaxes(poses[:, :3, :3], 1, 2) @ poses[:, :3, :3] - np.eye(3)).max() < 1e-12
+    np.testing.assert_allclose(loop(np.append(times, period)), np.concatenate([keys, keys[:1]]),
+                               rtol=0, atol=1e-10)
