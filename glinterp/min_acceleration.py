@@ -176,7 +176,17 @@ class MinAccelerationCurve:
         starts = _checked_starts(starts)
         self.domain = (float(times[0]), float(times[-1]))
         self._key_times = times.copy()
-        nodes, cost, start, counts = self._minimise(times, keys[:, :3, :3], starts, m)
+        # Solve in the time unit of the mean key spacing: with the key spacing
+        # far from 1 the node rates (omega ~ 1/h, alpha ~ 1/h^2) are badly
+        # scaled for the finite-difference Jacobian and the iteration crawls
+        # (1000 keys on [0, 1] took minutes). The minimiser does not depend
+        # on the unit: R is the same, omega scales by 1/c, alpha by 1/c^2 and
+        # the cost by 1/c^3.
+        unit = (times[-1] - times[0]) / (len(times) - 1)
+        scaled = (times - times[0]) / unit
+        nodes, cost, start, counts = self._minimise(scaled, keys[:, :3, :3], starts, m)
+        nodes = (nodes[0], nodes[1] / unit, nodes[2] / unit ** 2)
+        cost = cost / unit ** 3
         self.breaks, self._key_index = _node_times(times, counts)
         self.rotation_cost = cost
         self.start = start
