@@ -15,8 +15,13 @@ import platform
 import subprocess
 import time
 
+import sys
+
 import numpy as np
 from scipy.spatial.transform import Rotation
+
+# Measure the checkout this script is in, not whichever glinterp is installed.
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import glinterp
 from glinterp.min_acceleration import MinAccelerationCurve

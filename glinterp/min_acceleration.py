@@ -67,7 +67,7 @@ from scipy.sparse import coo_matrix, diags
 from scipy.sparse.linalg import splu
 from scipy.spatial.transform import Rotation, RotationSpline
 
-from ._checks import as_float_array
+from ._checks import as_float_array, as_scalar
 from .errors import GlinterpError, ProjectionWarning
 from .lie import so3_exp, so3_log
 from .projection import project_so3
@@ -117,6 +117,13 @@ class MinAccelerationCurve:
         Strictly increasing key times.
     keys : array_like, shape (K, 4, 4)
         Rigid transforms, K >= 2.
+    period : float, optional
+        A closed loop: the curve returns to ``keys[0]`` at ``t = period``
+        (after ``times[-1]``), C2 there like at every key: the periodic
+        Riemannian cubic (no end conditions), translation scipy's periodic
+        ``CubicSpline`` on the keys and ``keys[0]`` again at ``period``. The
+        domain is ``[times[0], period]``; other ``t`` wrap modulo
+        ``period - times[0]``. ``None`` (default): open, natural ends.
     starts : sequence of str, optional
         Which starting curves to minimise from (a subset of :data:`STARTS`, in
         any order); the lowest minimum is kept. All of them by default.
@@ -127,7 +134,9 @@ class MinAccelerationCurve:
     Attributes
     ----------
     domain : tuple of float
-        ``(times[0], times[-1])``.
+        ``(times[0], times[-1])``, or ``(times[0], period)`` for a loop.
+    period : float or None
+        The time at which a loop closes, None for an open curve.
     breaks : ndarray, shape (P + 1,)
         The piece bounds (the key times and the sub-nodes).
     rotation_cost : float
@@ -137,9 +146,12 @@ class MinAccelerationCurve:
 
     Raises
     ------
+    TypeError
+        ``period`` not a real number.
     GlinterpError
         ``keys`` not (K, 4, 4), fewer than 2, non-finite or not rigid;
-        ``times`` not (K,), non-finite or not strictly increasing; or the
+        ``times`` not (K,), non-finite or not strictly increasing; ``period``
+        not after ``times[-1]`` or not finite; or the
         minimisation did not converge (the message names the keys involved).
 
     Notes
@@ -169,13 +181,18 @@ class MinAccelerationCurve:
     _MAX_PIECE_ANGLE = 0.6 * np.pi
     _MAX_SUBDIVISIONS = 32
 
-    def __init__(self, times, keys, *, starts=None, subdivisions=None):
+    def __init__(self, times, keys, *, period=None, starts=None, subdivisions=None):
         keys = _checked_keys(keys)
         times = _checked_times(times, len(keys))
         m = self.SUBDIVISIONS if subdivisions is None else _checked_subdivisions(subdivisions)
         starts = _checked_starts(starts)
-        self.domain = (float(times[0]), float(times[-1]))
+        self.period = None if period is None else _checked_period(period, times)
         self._key_times = times.copy()
+        if self.period is not None:
+            # The loop: key 0 again at t = period, its node identified with node 0.
+            times = np.append(times, self.period)
+            keys = np.concatenate([keys, keys[:1]])
+        self.domain = (float(times[0]), float(times[-1]))
         # Solve in the time unit of the mean key spacing: with the key spacing
         # far from 1 the node rates (omega ~ 1/h, alpha ~ 1/h^2) are badly
         # scaled for the finite-difference Jacobian and the iteration crawls
@@ -184,20 +201,22 @@ class MinAccelerationCurve:
         # the cost by 1/c^3.
         unit = (times[-1] - times[0]) / (len(times) - 1)
         scaled = (times - times[0]) / unit
-        nodes, cost, start, counts = self._minimise(scaled, keys[:, :3, :3], starts, m)
+        nodes, cost, start, counts = self._minimise(scaled, keys[:, :3, :3], starts, m,
+                                                    self.period is not None)
         nodes = (nodes[0], nodes[1] / unit, nodes[2] / unit ** 2)
         cost = cost / unit ** 3
         self.breaks, self._key_index = _node_times(times, counts)
         self.rotation_cost = cost
         self.start = start
         self._nodes = nodes
-        self._translation = CubicSpline(times, keys[:, :3, 3], axis=0, bc_type="natural")
+        self._translation = CubicSpline(times, keys[:, :3, 3], axis=0,
+                                        bc_type="natural" if self.period is None else "periodic")
         self._table = self._evaluation_table(nodes)
 
     # ------------------------------------------------------------------
     # Build
 
-    def _minimise(self, times, rotations, starts, m):
+    def _minimise(self, times, rotations, starts, m, periodic):
         """Minimise from every start to 1e-6, then polish the lowest (first on ties).
 
         A piece must turn less than pi for its exponential coordinates to be
@@ -215,9 +234,11 @@ class MinAccelerationCurve:
                 key = counts.tobytes()
                 if key not in problems:
                     node_times, key_index = _node_times(times, counts)
-                    problems[key] = (_Problem(node_times, key_index, self._GAUSS_POINTS), node_times)
+                    problems[key] = (_Problem(node_times, key_index, self._GAUSS_POINTS,
+                                              periodic=periodic), node_times)
                 problem, node_times = problems[key]
-                initial = _start_rotations(name, times, rotations, node_times, problem.key_index)
+                initial = _start_rotations(name, times, rotations, node_times, problem.key_index,
+                                           periodic)
                 if initial is None:
                     break
                 failure = None
@@ -304,6 +325,9 @@ class MinAccelerationCurve:
                     dest[:, column] = value
 
     def _lookup(self, t):
+        if self.period is not None:
+            start = self.domain[0]
+            t = start + np.mod(t - start, self.period - start)
         j = np.searchsorted(self.breaks, t, side="right") - 1
         np.clip(j, 0, len(self.breaks) - 2, out=j)
         return np.take(self._table, j, axis=1), t - self.breaks[j]
@@ -387,7 +411,7 @@ class _Problem:
 
     _STEP = 1e-6
 
-    def __init__(self, node_times, key_index, gauss_points):
+    def __init__(self, node_times, key_index, gauss_points, *, periodic=False):
         self.h = np.diff(node_times)
         self.key_index = key_index
         N = len(node_times)
@@ -405,9 +429,15 @@ class _Problem:
         is_key[key_index] = True
         free = np.ones((N, 9), bool)
         free[is_key, 0:3] = False
-        free[[0, -1], 6:9] = False
+        if periodic:
+            free[-1] = False            # the closing node is node 0
+        else:
+            free[[0, -1], 6:9] = False  # natural ends: zero acceleration
         index = np.full((N, 9), -1)
         index[free] = np.arange(free.sum())
+        if periodic:
+            index[-1] = index[0]
+        self.periodic = periodic
         self._index = index
         self._columns = np.concatenate([index[:-1], index[1:]], axis=1)   # (P, 18)
         self.variables = int(free.sum())
@@ -508,7 +538,7 @@ class _Problem:
         """Node data (R, omega, alpha) from node rotations, rates by finite differences."""
         rho = so3_log(np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:])
         self._scale = float(np.sum(np.sum(rho * rho, axis=-1) / self.h ** 3)) + 1e-300
-        return (rotations, *_initial_rates(rotations, self.h))
+        return (rotations, *_initial_rates(rotations, self.h, self.periodic))
 
     def solve(self, nodes, max_iterations, *, polish=False):
         """Minimise from node data ``nodes``; return (nodes, cost).
@@ -575,8 +605,11 @@ class _Problem:
             f"optimal, so none is returned")
 
 
-def _initial_rates(R, h):
-    """omega, alpha at the nodes from the finite differences of node rotations R (N, 3, 3)."""
+def _initial_rates(R, h, periodic=False):
+    """omega, alpha at the nodes from the finite differences of node rotations R (N, 3, 3).
+
+    ``periodic``: node N - 1 is node 0 (the loop), which gets the differences across the seam.
+    """
     v = so3_log(np.swapaxes(R[:-1], -1, -2) @ R[1:]) / h[:, None]   # (P, 3)
     N = len(R)
     omega = np.empty((N, 3))
@@ -585,6 +618,10 @@ def _initial_rates(R, h):
     hl, hr = h[:-1, None], h[1:, None]
     omega[1:-1] = (hr * v[:-1] + hl * v[1:]) / (hl + hr)
     alpha[1:-1] = (v[1:] - v[:-1]) / (0.5 * (hl + hr))
+    if periodic:
+        hl, hr, vl, vr = h[-1], h[0], v[-1], v[0]
+        omega[0] = omega[-1] = (hr * vl + hl * vr) / (hl + hr)
+        alpha[0] = alpha[-1] = (vr - vl) / (0.5 * (hl + hr))
     return omega, alpha
 
 
@@ -603,7 +640,7 @@ def _node_times(times, counts):
     return np.concatenate([inner, times[-1:]]), first
 
 
-def _start_rotations(name, times, rotations, node_times, key_index):
+def _start_rotations(name, times, rotations, node_times, key_index, periodic):
     """Node rotations (N, 3, 3) of a starting curve, or None if it adds nothing."""
     K = len(rotations)
     segment = np.repeat(np.arange(K - 1), np.diff(key_index))
@@ -619,7 +656,8 @@ def _start_rotations(name, times, rotations, node_times, key_index):
         inner = rotations[segment] @ so3_exp(u[:, None] * rho[segment])
         nodes = np.concatenate([inner, rotations[-1:]])
     elif name == "natural":
-        spline = CubicSpline(times, rotations.reshape(K, 9), axis=0, bc_type="natural")
+        spline = CubicSpline(times, rotations.reshape(K, 9), axis=0,
+                             bc_type="periodic" if periodic else "natural")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ProjectionWarning)
             nodes = project_so3(spline(node_times).reshape(-1, 3, 3))
@@ -823,6 +861,13 @@ def _checked_times(times, count):
         raise GlinterpError(f"times must be strictly increasing, got times[{k}] = {times[k]} "
                             f"then times[{k + 1}] = {times[k + 1]}")
     return times.copy()
+
+
+def _checked_period(value, times):
+    period = as_scalar(value, "period")
+    if period <= times[-1]:
+        raise GlinterpError(f"period must be after the last key time {times[-1]!r}, got {period!r}")
+    return period
 
 
 def _checked_subdivisions(value):

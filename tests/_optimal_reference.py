@@ -60,11 +60,16 @@ def _starts(times, rotations, nodes, m):
     return starts
 
 
-def _relax(nodes_times, key_index, initial):
-    """Minimise the discrete cost from node rotations ``initial`` (N, 3, 3)."""
+def _relax(nodes_times, key_index, initial, periodic=False):
+    """Minimise the discrete cost from node rotations ``initial`` (N, 3, 3).
+
+    ``periodic``: the last node is the first (a loop), and the residual at it
+    compares the velocities on either side of the seam.
+    """
     N = len(nodes_times)
     h = np.diff(nodes_times)
     weight = 1 / np.sqrt(0.5 * (h[:-1] + h[1:]))
+    seam_weight = 1 / np.sqrt(0.5 * (h[-1] + h[0]))
     free = np.ones(N, bool)
     free[key_index] = False
     free_index = np.flatnonzero(free)
@@ -77,31 +82,40 @@ def _relax(nodes_times, key_index, initial):
     def residuals(x):
         R = rotations(x)
         v = _log(np.swapaxes(R[:-1], 1, 2) @ R[1:]) / h[:, None]
-        return ((v[1:] - v[:-1]) * weight[:, None]).ravel()
+        inner = ((v[1:] - v[:-1]) * weight[:, None]).ravel()
+        if not periodic:
+            return inner
+        return np.concatenate([inner, (v[0] - v[-1]) * seam_weight])
 
     # Residual block i (node i) depends on nodes i-1, i, i+1: colour the free
     # nodes by index mod 3 and difference each colour's 3 components at once.
     n = 3 * len(free_index)
     rows, cols, colour = [], [], free_index % 3
+    if periodic:       # the seam couples the first and last free nodes: one colour each
+        colour = np.arange(len(free_index))
     for j, node in enumerate(free_index):
         for i in (node - 1, node, node + 1):
             if 1 <= i <= N - 2:
                 for a in range(3):
                     rows.append(np.arange(3 * (i - 1), 3 * i))
                     cols.append(np.full(3, 3 * j + a))
+        if periodic and node in (1, N - 2):
+            for a in range(3):
+                rows.append(np.arange(3 * (N - 2), 3 * (N - 1)))
+                cols.append(np.full(3, 3 * j + a))
     rows, cols = np.concatenate(rows), np.concatenate(cols)
 
     def jacobian(x, f0):
         values = np.empty(len(rows))
         step = 1e-7
-        for c in range(3):
+        for c in np.unique(colour):
             for a in range(3):
                 dx = np.zeros(n)
                 dx[3 * np.flatnonzero(colour == c) + a] = step
                 df = (residuals(x + dx) - residuals(x - dx)) / (2 * step)
                 mask = (colour[cols // 3] == c) & (cols % 3 == a)
                 values[mask] = df[rows[mask]]
-        return csc_matrix((values, (rows, cols)), shape=(3 * (N - 2), n))
+        return csc_matrix((values, (rows, cols)), shape=(3 * (N - 1 if periodic else N - 2), n))
 
     x = np.zeros(n)
     f = residuals(x)
@@ -132,9 +146,15 @@ def _relax(nodes_times, key_index, initial):
     return R, float(np.sum(residuals(result.x) ** 2))
 
 
-def discrete_optimum(times, rotations, m, initial=None):
-    """(cost, node rotations) of the discrete relaxation with m nodes per segment, lowest start."""
+def discrete_optimum(times, rotations, m, initial=None, period=None):
+    """(cost, node rotations) of the discrete relaxation with m nodes per segment, lowest start.
+
+    ``period``: a loop closing back to the first key at t = period.
+    """
     times = np.asarray(times, float)
+    if period is not None:
+        times = np.append(times, period)
+        rotations = np.concatenate([rotations, rotations[:1]])
     nodes = _node_times(times, m)
     key_index = np.arange(len(times)) * m
     candidates = _starts(times, rotations, nodes, m) if initial is None else [initial]
@@ -142,22 +162,23 @@ def discrete_optimum(times, rotations, m, initial=None):
     for start in candidates:
         start = start.copy()
         start[key_index] = rotations
-        R, cost = _relax(nodes, key_index, start)
+        R, cost = _relax(nodes, key_index, start, period is not None)
         if best is None or cost < best[0]:
             best = (cost, R)
     return best
 
 
-def optimal_rotation_cost(times, rotations, m=16):
+def optimal_rotation_cost(times, rotations, m=16, period=None):
     """Richardson extrapolation (order 2) of the discrete optimum at m and 2m nodes per segment."""
     times = np.asarray(times, float)
-    if len(times) == 2:
+    if len(times) == 2 and period is None:
         return 0.0             # the geodesic at a constant rate
-    coarse, R = discrete_optimum(times, rotations, m)
+    coarse, R = discrete_optimum(times, rotations, m, period=period)
     # Warm start the fine problem from the coarse solution (a geodesic between its nodes).
-    fine_nodes = _node_times(times, 2 * m)
-    start = Slerp(_node_times(times, m), Rotation.from_matrix(R))(fine_nodes).as_matrix()
-    fine, _ = discrete_optimum(times, rotations, 2 * m, initial=start)
+    loop = times if period is None else np.append(times, period)
+    fine_nodes = _node_times(loop, 2 * m)
+    start = Slerp(_node_times(loop, m), Rotation.from_matrix(R))(fine_nodes).as_matrix()
+    fine, _ = discrete_optimum(times, rotations, 2 * m, initial=start, period=period)
     return fine + (fine - coarse) / 3
 
 

@@ -298,3 +298,70 @@ def test_a_solver_that_does_not_converge_raises_naming_the_keys():
         _MAX_ITERATIONS = 1
     with pytest.raises(GlinterpError, match=r"keys: .*did not converge near keys \d+ and \d+"):
         OneIteration(np.linspace(0, 1, 5), random_keys(5, 2))
+
+
+# ----------------------------------------------------------------------------
+# Closed loops (period=)
+
+def _seam_jumps(curve, period, eps=1e-9):
+    """Jumps of R, omega and d omega/dt across the seam (t = period against t = 0)."""
+    def jets(t):
+        M, dM, ddM = curve.derivatives(np.array([t]), 2)
+        R = M[0, :3, :3]
+        return R, vee(R.T @ dM[0, :3, :3]), vee(R.T @ ddM[0, :3, :3]), M[0, :3, 3], dM[0, :3, 3], ddM[0, :3, 3]
+    before, after = jets(period - eps), jets(curve.domain[0] + eps)
+    return [np.abs(a - b).max() / max(np.abs(a).max(), np.abs(b).max(), 1.0) for a, b in zip(before, after)]
+
+
+def test_closed_loop_is_c2_at_the_seam_and_through_every_key():
+    keys = random_keys(5, 31)
+    times = np.array([0.0, 0.1, 0.45, 0.6, 0.7])
+    curve = MinAccelerationCurve(times, keys, period=1.0)
+    assert curve.domain == (0.0, 1.0) and curve.period == 1.0
+    np.testing.assert_allclose(curve(times), keys, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(curve(1.0), keys[0], rtol=0, atol=1e-12)
+    assert max(_seam_jumps(curve, 1.0)) <= 1e-6
+    _check_c2_and_keys(curve, np.concatenate([keys, keys[:1]]), np.append(times, 1.0))
+    # Translation: scipy's periodic cubic spline on the keys and the first key again.
+    spline = CubicSpline(np.append(times, 1.0), np.concatenate([keys[:, :3, 3], keys[:1, :3, 3]]),
+                         bc_type="periodic")
+    t = np.linspace(0, 1, 333)
+    np.testing.assert_allclose(curve(t)[:, :3, 3], spline(t), atol=1e-12)
+    # Outside the domain the loop wraps modulo the period.
+    np.testing.assert_allclose(curve(t + 3.0), curve(t), atol=1e-9)
+
+
+def test_eight_keys_on_a_circle_close_without_a_kink():
+    K = 8
+    angle = 2 * np.pi * np.arange(K) / K
+    positions = 5 * np.stack([np.cos(angle), np.sin(angle), np.zeros(K)], axis=1)
+    keys = rigid(Rotation.from_rotvec(np.outer(angle, [0, 0, 1])).as_matrix(), positions)
+    curve = MinAccelerationCurve(np.arange(K) / K, keys, period=1.0)
+    t = np.linspace(0, 1, 2001)
+    M, dM = curve.derivatives(t, 1)
+    radius = np.linalg.norm(M[:, :3, 3], axis=1)
+    assert np.all(np.abs(radius - 5) <= 0.05)
+    assert max(_seam_jumps(curve, 1.0)) <= 1e-6
+    # The rotation turns at the constant rate of the loop, 2 pi per period, about z.
+    omega = vee(np.swapaxes(M[:, :3, :3], 1, 2) @ dM[:, :3, :3])
+    np.testing.assert_allclose(omega, np.tile([0, 0, 2 * np.pi], (len(t), 1)), atol=1e-8)
+
+
+def test_closed_loop_cost_within_0_2_percent_of_the_independent_periodic_optimum():
+    keys = random_keys(4, 11)
+    times = np.array([0.0, 0.3, 0.5, 0.8])
+    curve = MinAccelerationCurve(times, keys, period=1.0)
+    optimum = optimal_rotation_cost(times, keys[:, :3, :3], m=16, period=1.0)
+    cost = fd_rotation_cost(curve, curve.breaks)
+    assert cost == pytest.approx(curve.rotation_cost, rel=1e-8)
+    assert optimum * (1 - 1e-3) <= cost <= optimum * 1.002
+
+
+def test_period_errors_name_the_argument():
+    keys = random_keys(3, 1)
+    with pytest.raises(GlinterpError, match="period must be after the last key time"):
+        MinAccelerationCurve([0, 1, 2], keys, period=2.0)
+    with pytest.raises(GlinterpError, match="period must be finite"):
+        MinAccelerationCurve([0, 1, 2], keys, period=np.inf)
+    with pytest.raises(TypeError, match="period"):
+        MinAccelerationCurve([0, 1, 2], keys, period="3")
