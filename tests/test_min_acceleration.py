@@ -97,7 +97,13 @@ def test_single_axis_keys_give_the_natural_cubic_spline_in_angle():
     curve = MinAccelerationCurve(times, keys)
     t = np.linspace(0, 1, 777)
     expected = Rotation.from_rotvec(np.outer(CubicSpline(times, angles, bc_type="natural")(t), axis))
-    # Equal to the solver's tolerance (the minimiser is located to ~1e-7 rad).
+    # The pieces hold this cubic exactly (about one axis r(t) is the cubic in
+    # angle minus the node's angle, a polynomial, and J_r is the identity along
+    # the axis), so the gap is the solver's stopping point: its Gauss-Newton
+    # polish converges only linearly here (steps shrink by ~0.89 per
+    # iteration, because the residual at the minimum is not zero and
+    # Gauss-Newton drops the sum r * Hessian(r) term) and stops when a
+    # rotation step is <= 1e-8 and no longer halving; measured error ~8e-8.
     np.testing.assert_allclose(curve(t)[:, :3, :3], expected.as_matrix(), atol=1e-6)
     assert curve.rotation_cost == pytest.approx(natural_angle_cost(times, angles), rel=1e-10)
 
