@@ -101,6 +101,10 @@ def main():
 
     print(f"build, the paper's 4 keys: {build_time(paper.keys, 3) * 1e3:.0f} ms (limit 250 ms)")
     print(f"build, 100 uniformly random keys: {build_time(uniform_keys(100, 1), 1):.2f} s (limit 5 s)")
+    loop = walk_keys(100, 7)
+    start = time.perf_counter()
+    MinAccelerationCurve(np.linspace(0.0, 0.99, 100), loop, period=1.0)
+    print(f"build, a 100-key closed loop (period=): {time.perf_counter() - start:.2f} s")
     counts = [k for k in (2, 5, 10, 30, 100, 300, 1000) if k <= args.max_keys]
     results = []
     print(f"{'K':>6} {'build s':>9} {'ms per key':>11}   (random walks, 20-60 deg)")

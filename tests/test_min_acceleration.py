@@ -99,12 +99,18 @@ def test_single_axis_keys_give_the_natural_cubic_spline_in_angle():
     expected = Rotation.from_rotvec(np.outer(CubicSpline(times, angles, bc_type="natural")(t), axis))
     # The pieces hold this cubic exactly (about one axis r(t) is the cubic in
     # angle minus the node's angle, a polynomial, and J_r is the identity along
-    # the axis), so the gap is the solver's stopping point: its Gauss-Newton
-    # polish converges only linearly here (steps shrink by ~0.89 per
-    # iteration, because the residual at the minimum is not zero and
-    # Gauss-Newton drops the sum r * Hessian(r) term) and stops when a
-    # rotation step is <= 1e-8 and no longer halving; measured error ~8e-8.
-    np.testing.assert_allclose(curve(t)[:, :3, :3], expected.as_matrix(), atol=1e-6)
+    # the axis). Along the axis the curve is the cubic to ~2e-10 rad. The rest
+    # (~7e-8 rad) is about axes perpendicular to it, where the cost is flat
+    # to rounding (a tilt e changes it by ~e^2, 1e-14 of it here): the
+    # solver's Gauss-Newton polish converges only linearly in those
+    # directions (steps shrink ~0.89 per iteration: the residual at the
+    # minimum is not zero and Gauss-Newton drops the sum r * Hessian(r)),
+    # and the finite-difference gradient is ~1e-8, not 0, at the exact cubic.
+    # Reaching 1e-12 there would take a Newton polish with an analytic Jacobian.
+    error = (expected.inv() * Rotation.from_matrix(curve(t)[:, :3, :3])).as_rotvec()
+    along = error @ axis
+    assert np.abs(along).max() <= 2e-9
+    assert np.abs(error - np.outer(along, axis)).max() <= 1e-6
     assert curve.rotation_cost == pytest.approx(natural_angle_cost(times, angles), rel=1e-10)
 
 
