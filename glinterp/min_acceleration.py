@@ -52,6 +52,17 @@ the long way, the projected natural spline of the rotation entries, and
 scipy's ``RotationSpline``) and keeps the lowest minimum (ties: the first in
 that order, so the result is deterministic).
 
+The solve runs in the time unit of the mean key spacing (the minimiser does
+not depend on the unit; badly scaled rates stalled the iteration), so one
+iteration costs O(K) and the number of iterations does not grow with K: the
+build is linear in K (``benchmarks/min_acceleration_build.py``).
+
+Closed loops (``period=``): key 0 is repeated at ``t = period`` and its node is
+identified with node 0 (the same rotation, ``omega`` and ``alpha`` variables),
+so the curve is C2 at the seam like at every key and has no end conditions:
+the periodic Riemannian cubic. The normal matrix is then banded plus the
+corner blocks that couple the last piece to node 0.
+
 Keys exactly 180 degrees apart have two geodesics; the geodesic start takes the
 one :func:`glinterp.so3_log` returns (its sign rule: the axis points along
 ``vee(R - R^T)``, and at exactly pi along the largest diagonal entry of
