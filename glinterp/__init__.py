@@ -16,6 +16,9 @@ Modules, one concept each:
 - :mod:`glinterp.sampling`: the fast chunked writer (evaluate, project, lay out)
 - :mod:`glinterp.glmatrix`: OpenGL/GLU matrices, column-major conversion
 - :mod:`glinterp.interpolator`: the :class:`Interpolator`
+- :mod:`glinterp.motion`: velocities, accelerations, the cost functional (:class:`Cost`)
+- :mod:`glinterp.singular_set`: where a projection is near its singular set (:class:`SingularInterval`)
+- :mod:`glinterp.min_acceleration`: the minimum-acceleration curve (method ``min_acceleration``)
 - :mod:`glinterp.paper`: the paper's example keyframes
 - :mod:`glinterp.gl`: module-level drop-in calls on a current interpolator, for
   PyOpenGL-style programs (import it explicitly: ``from glinterp.gl import *``)
@@ -25,6 +28,8 @@ Modules, one concept each:
 from .errors import GlinterpError, ProjectionWarning
 from .glmatrix import from_gl, look_at, rotation, to_gl, translation
 from .interpolator import METHODS, Interpolator
+from .motion import Cost
+from .singular_set import SingularInterval
 from .lie import between, compose, hat, inverse, se3_exp, se3_log, so3_exp, so3_log, vee
 from .paper import PAPER_KEYS, PAPER_MATRICES, paper_interpolator
 from .projection import project_se3, project_so3
@@ -32,7 +37,7 @@ from .projection import project_se3, project_so3
 __version__ = "0.1.0"
 
 __all__ = [
-    "Interpolator", "METHODS",
+    "Interpolator", "METHODS", "Cost", "SingularInterval",
     "hat", "vee", "so3_exp", "so3_log", "se3_exp", "se3_log", "compose", "inverse", "between",
     "project_so3", "project_se3",
     "translation", "rotation", "look_at", "to_gl", "from_gl",

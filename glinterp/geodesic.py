@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from .curve_derivatives import geodesic_jet
 from .lie import so3_log
 from .piecewise import Piecewise
 from .sampling import PoseWriter, SE3Curve
@@ -52,6 +53,11 @@ class GeodesicCurve(SE3Curve):
         self._pieces_table = self._segment_table()
         self._pieces = Piecewise(times, self._pieces_table, self._basis)
         self._poses = PoseWriter(self._pieces.into, None)
+        #: The segment bounds (the key times): the velocity jumps there.
+        self.breaks = times
+        # geodesic_jet's layout: rotation rows first, then the translation.
+        self._jet_table = np.ascontiguousarray(np.concatenate([self._pieces_table[:, 3:],
+                                                               self._pieces_table[:, :3]], axis=1))
 
     def _segment_table(self):
         """(S, 12, 4): rows 0..2 the translation, 3..11 the rotation entries."""
@@ -139,3 +145,37 @@ class GeodesicCurve(SE3Curve):
         [0.0, 0.0, -1.0]
         """
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
+
+    def derivatives(self, t: np.ndarray, order: int) -> list:
+        """Poses and their first ``order`` time derivatives at ``t``, analytic.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            At a key time, the segment that starts there (the last segment at
+            the end): the velocity jumps at the keys.
+        order : int
+            0 to 3.
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 4, 4)
+            ``[M, M', ...]`` (:func:`glinterp.curve_derivatives.geodesic_jet`);
+            on segment k the body angular velocity is the constant
+            ``log(R_k^T R_{k+1}) / (t_{k+1} - t_k)``.
+
+        Raises
+        ------
+        GlinterpError
+            ``order`` outside 0 .. 3 (TypeError if not an int).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from glinterp import rotation
+        >>> curve = GeodesicCurve(np.array([0.0, 2.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
+        >>> dM = curve.derivatives(np.array([0.0]), 1)[1]
+        >>> round(float(dM[0, 1, 0]), 12)          # pi/2 turned in 2 time units: rate pi/4
+        0.785398163397
+        """
+        return geodesic_jet(self._times, self._angles, self._jet_table, t, order)

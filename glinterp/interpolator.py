@@ -1,26 +1,39 @@
 """The keyframe :class:`Interpolator`, with the paper's OpenGL-style calls."""
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from ._checks import as_count, as_flag, as_float_array, as_metric, as_point3, as_scalar, as_times
-from .errors import GlinterpError
+from .errors import GlinterpError, ProjectionWarning
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
 from .lie import inverse
+from .min_acceleration import MinAccelerationCurve
+from .curve_derivatives import projected_jet
+from .motion import COST_KINDS, FRAMES, Cost, angular_jet, inverse_jet
+from .motion import cost as motion_cost
 from .projection import project_se3
 from .sampling import CHUNK, SE3Curve
+from .singular_set import (ROTATION_ENTRIES, SINGULAR_RATIO, SingularInterval, bezier_lipschitz,
+                           ppoly_lipschitz, singular_intervals)
 from .splines import BezierCurve, CardinalCurve, NaturalCurve
 
-__all__ = ["Interpolator", "METHODS", "MIN_KEYS"]
+__all__ = ["Interpolator", "METHODS", "MIN_KEYS", "PROJECTED_METHODS"]
 
 #: The interpolation methods, in the order of the paper.
-METHODS = ("natural", "cardinal", "bezier", "geodesic")
+METHODS = ("natural", "cardinal", "bezier", "geodesic", "min_acceleration")
 
 #: How many keys each method needs to define a curve at all.
-MIN_KEYS = {"natural": 2, "cardinal": 4, "bezier": 2, "geodesic": 2}
+MIN_KEYS = {"natural": 2, "cardinal": 4, "bezier": 2, "geodesic": 2, "min_acceleration": 2}
+
+#: The methods that project an ambient curve onto SE(3) (they use ``W``).
+PROJECTED_METHODS = ("natural", "cardinal", "bezier")
+
+# Samples per pass of the generic derivative path ((n, 4, 4) jets).
+_RATE_CHUNK = 1 << 15
 
 # Curves whose coefficients reach this bound could overflow float64 when
 # evaluated (a few products and sums of them): refused with a clear error.
@@ -43,16 +56,22 @@ class Interpolator:
 
     Parameters
     ----------
-    method : {"natural", "cardinal", "bezier", "geodesic"}
+    method : {"natural", "cardinal", "bezier", "geodesic", "min_acceleration"}
         ``natural``: C2 natural cubic spline through every key (needs 2 keys).
         ``cardinal``: cardinal spline through keys 1 .. K-2, the first and last
         keys only shaping the end tangents (needs 4). ``bezier``: one Bezier
         curve of degree K-1, through the first and last key only (needs 2).
         ``geodesic``: per segment ``R_k exp(u log(R_k^T R_{k+1}))``, translation
-        linear (needs 2).
+        linear (needs 2). ``min_acceleration``: the C2 curve through every key
+        that minimises the paper's cost (14), a Riemannian cubic spline in
+        rotation and the natural cubic spline in translation
+        (:class:`~glinterp.min_acceleration.MinAccelerationCurve`; needs 2,
+        and 2 keys give the geodesic at a constant rate).
     W : array_like, shape (3, 3), optional
         Symmetric positive definite metric of the projection; identity by
-        default. Not used by ``geodesic``.
+        default. Not used by ``geodesic``. ``min_acceleration`` is defined for
+        the bi-invariant metric and refuses any other W (W belongs to the
+        projection methods).
     tension : float
         Cardinal-spline tension ``c``; tangents are scaled by ``(1 - c)``.
         0 is Catmull-Rom, 1 gives zero tangents.
@@ -80,7 +99,15 @@ class Interpolator:
         A setting of the wrong type (``tension="x"``, ``interpolate_inverse=1``).
     GlinterpError
         A bad value, naming the argument: unknown method, a W that is not
-        symmetric positive definite, non-rigid keys, bad key times.
+        symmetric positive definite (or not the identity for
+        ``min_acceleration``), non-rigid keys, bad key times.
+
+    Warns
+    -----
+    ProjectionWarning
+        Once per build, when a projected curve (natural, cardinal, bezier)
+        passes through or near the singular set of the projection, naming the
+        keys and the interval of t (see :attr:`singular_intervals`).
 
     Notes
     -----
@@ -92,6 +119,13 @@ class Interpolator:
     Every call copies what it is given, and adding a key or changing a
     setting rebuilds the curve on the next evaluation, never returning stale
     results.
+
+    Derivatives (``interp(t, order=1)``, ``sample(n, order=2)``) are analytic
+    for every method: for the projected methods, the derivative of the polar
+    factor (:mod:`glinterp.polar_derivatives`). At a key time they are those
+    of the segment that starts there, at the last time those of the last
+    segment; only ``geodesic`` (velocity) and ``cardinal`` (acceleration),
+    which are not C2, differ from the left there.
 
     Examples
     --------
@@ -146,6 +180,8 @@ class Interpolator:
                             f"got {type(value).__name__} {value!r}")
         if value not in METHODS:
             raise GlinterpError(f"method must be one of {', '.join(map(repr, METHODS))}, got {value!r}")
+        if value == "min_acceleration" and hasattr(self, "_W"):
+            _check_metric_for(value, self._W)
         self._method = value
         self._curve = None
 
@@ -160,7 +196,9 @@ class Interpolator:
 
     @W.setter
     def W(self, value):
-        self._W = as_metric(value, "W")
+        metric = as_metric(value, "W")
+        _check_metric_for(self._method, metric)
+        self._W = metric
         self._curve = None
 
     @property
@@ -553,63 +591,97 @@ class Interpolator:
         """
         return len(self._keys)
 
-    def __call__(self, t: ArrayLike) -> np.ndarray:
-        """The interpolated transform at ``t``.
+    def __call__(self, t: ArrayLike, order: int = 0, frame: str = "world") -> np.ndarray:
+        """The interpolated transform at ``t``, or its velocity or acceleration.
 
         Parameters
         ----------
         t : float or array_like
             Inside :attr:`domain`.
+        order : {0, 1, 2}
+            0: the poses. 1: ``[omega, v]``, the angular velocity and
+            ``v = dp/dt``, the velocity of the translation column in world
+            coordinates. 2: ``[d omega/dt, d2p/dt2]``.
+        frame : {"world", "body"}
+            The frame of ``omega``: ``"world"`` gives ``vee(R' R^T)``,
+            ``"body"`` gives ``vee(R^T R')`` (the paper's left-invariant
+            field (9)). The linear part is the same in both; the angular
+            accelerations of the two frames have equal norms.
 
         Returns
         -------
-        ndarray, shape (4, 4) for a scalar, (..., 4, 4) for an array (...)
+        ndarray
+            Order 0: shape (4, 4) for a scalar, (..., 4, 4) for an array (...).
+            Orders 1 and 2: shape (6,) or (..., 6). Analytic; at a key time,
+            the derivative of the segment that starts there (of the last
+            segment at the last time).
 
         Raises
         ------
         TypeError
-            ``t`` not numeric.
+            ``t`` not numeric, ``order`` not an int, ``frame`` not a str.
         GlinterpError
-            ``t`` non-finite or outside :attr:`domain`; too few keys.
+            ``t`` non-finite or outside :attr:`domain`; too few keys; ``order``
+            not 0, 1 or 2; ``frame`` not "world" or "body"; a derivative at
+            a point of the projection's singular set (where it has none).
 
         Examples
         --------
         >>> from glinterp import paper_interpolator
         >>> paper_interpolator()(0.0)[:3, 3].tolist()
         [4.0, 0.0, 5.5]
+        >>> omega = paper_interpolator("min_acceleration")(0.5, order=1)[:3]
+        >>> (omega / (2 * np.pi)).round(6).tolist()     # a constant-rate turn about x
+        [1.0, 0.0, 0.0]
         """
+        order = _derivative_order(order)
+        frame = _frame(frame)
         curve = self._build()
         t_array = as_float_array(t, "t")
         t_flat = _check_in_domain(t_array.reshape(-1), curve.domain)
-        return curve(t_flat).reshape(t_array.shape + (4, 4))
+        if order == 0:
+            return curve(t_flat).reshape(t_array.shape + (4, 4))
+        return _curve_rates(curve, t_flat, order, frame).reshape(t_array.shape + (6,))
 
-    def sample(self, n: int) -> np.ndarray:
-        """``n`` transforms at ``t = linspace(t_start, t_end, n)``.
+    def sample(self, n: int, *, order: int = 0, frame: str = "world") -> np.ndarray:
+        """``n`` transforms (or their derivatives) at ``t = linspace(t_start, t_end, n)``.
 
         Parameters
         ----------
         n : int
             At least 1.
+        order : {0, 1, 2}
+            As for :meth:`__call__`: poses, ``[omega, v]`` or
+            ``[d omega/dt, d2p/dt2]``.
+        frame : {"world", "body"}
+            As for :meth:`__call__`.
 
         Returns
         -------
-        ndarray, shape (n, 4, 4)
+        ndarray, shape (n, 4, 4) for order 0, (n, 6) for orders 1 and 2
 
         Raises
         ------
         TypeError
-            ``n`` not an integer.
+            ``n`` or ``order`` not an integer, ``frame`` not a str.
         GlinterpError
-            ``n < 1``, too few keys, or a curve that overflows float64.
+            ``n < 1``, too few keys, a curve that overflows float64, a bad
+            ``order`` or ``frame``.
 
         Examples
         --------
         >>> from glinterp import paper_interpolator
         >>> paper_interpolator().sample(11).shape
         (11, 4, 4)
+        >>> paper_interpolator().sample(11, order=2, frame="body").shape
+        (11, 6)
         """
         n = _sample_count(n)
+        order = _derivative_order(order)
+        frame = _frame(frame)
         curve = self._build()
+        if order:
+            return _curve_rates(curve, np.linspace(*curve.domain, n), order, frame)
         out = np.zeros((n, 4, 4))
         curve.write(np.linspace(*curve.domain, n), out, zeroed=True)
         return out
@@ -675,6 +747,96 @@ class Interpolator:
                [0., 0., 9.]])
         """
         return self._translations(n, inverse=True)
+
+    def cost(self, kind: str = "acceleration") -> Cost:
+        """The paper's cost functional of the curve, split into rotation and translation.
+
+        Parameters
+        ----------
+        kind : {"acceleration", "distance", "jerk"}
+            ``"acceleration"`` (paper (14)): ``int |d omega/dt|^2 dt`` and
+            ``int |d2p/dt2|^2 dt``. ``"distance"`` (paper (13)): ``int |omega|
+            dt`` and ``int |dp/dt| dt``. ``"jerk"``: ``int |d2 omega/dt2|^2 dt``
+            (body frame) and ``int |d3p/dt3|^2 dt``; not available for
+            ``min_acceleration``, whose representation has derivatives up to
+            order 2.
+
+        Returns
+        -------
+        Cost
+            ``Cost(rotation, translation)`` with ``.total``, over :attr:`domain`.
+            Rotations use the bi-invariant metric (``|omega|``, W = I), whatever
+            W the projection uses. Adaptive Gauss-Legendre quadrature of the
+            analytic derivatives per segment, refined where a segment comes
+            near the singular set (:func:`glinterp.motion.cost`; ~1e-9
+            relative). For ``min_acceleration`` it is exact for the
+            represented curve, over its pieces.
+
+        Raises
+        ------
+        TypeError
+            ``kind`` not a str.
+        GlinterpError
+            An unknown ``kind``; fewer keys than the method needs (at least
+            2); jerk of ``min_acceleration``; a curve through the singular
+            set, where the integral diverges.
+
+        Notes
+        -----
+        A method that is not C2 is integrated inside its segments: the
+        cardinal spline's acceleration jumps at the keys (harmless), and the
+        geodesic's velocity jumps there, so its true acceleration cost is
+        infinite; this returns the sum over the segments (zero for the
+        geodesic, whose segments turn at constant rates).
+
+        Examples
+        --------
+        >>> from glinterp import paper_interpolator
+        >>> round(paper_interpolator("natural").cost().rotation)
+        1555
+        >>> paper_interpolator("min_acceleration").cost().rotation < 1e-6
+        True
+        """
+        if not isinstance(kind, str):
+            raise TypeError(f"kind must be a str, one of {', '.join(map(repr, COST_KINDS))}, "
+                            f"got {type(kind).__name__} {kind!r}")
+        if kind not in COST_KINDS:
+            raise GlinterpError(f"kind must be one of {', '.join(map(repr, COST_KINDS))}, got {kind!r}")
+        needed = max(2, MIN_KEYS[self.method])
+        if len(self._keys) < needed:
+            raise GlinterpError(f"cost() of method {self.method!r} needs at least {needed} keys, "
+                                f"got {len(self._keys)}: add keys first")
+        if kind == "jerk" and self.method == "min_acceleration":
+            raise GlinterpError("kind 'jerk' is not available for method 'min_acceleration': its "
+                                "representation has derivatives up to order 2")
+        curve = self._build()
+        return motion_cost(curve.derivatives, curve.breaks, kind=kind)
+
+    @property
+    def singular_intervals(self) -> tuple:
+        """Where the projected curve passes through or near the projection's singular set.
+
+        A parameter ``t`` is near when ``(sigma_2 + sign(det) sigma_3) /
+        sigma_1`` of the ambient rotation block times W is at most
+        :data:`~glinterp.singular_set.SINGULAR_RATIO` (0.1), certified by a
+        Lipschitz bisection on the segment's polynomial
+        (:mod:`glinterp.singular_set`). The projected rotation turns very fast
+        there, or jumps where the ratio reaches 0. Empty for ``geodesic`` and
+        ``min_acceleration``, which do not project.
+
+        Returns
+        -------
+        tuple of SingularInterval
+            ``(start, stop, key_before, key_after, min_ratio)`` each, sorted.
+
+        Examples
+        --------
+        >>> from glinterp import paper_interpolator
+        >>> paper_interpolator("natural").singular_intervals
+        ()
+        """
+        self._build()
+        return self._singular
 
     # snake_case aliases of the paper's names, for Python users (one each).
     load_identity = ILoadIdentity
@@ -808,7 +970,12 @@ class Interpolator:
 
     def _build(self):
         if self._curve is None:
-            self._curve = self._make_curve()
+            curve = self._make_curve()
+            self._singular = _scan_singular(curve, self._knots(len(self._keys)))
+            self._curve = curve
+            if self._singular:
+                warnings.warn(_singular_message(self.method, self._singular), ProjectionWarning,
+                              stacklevel=3)
         return self._curve
 
     def _make_curve(self):
@@ -831,13 +998,17 @@ class Interpolator:
     def _curve_of(self, times, keys):
         """The method's SE(3) curve of ``keys``; a clear error if it would overflow."""
         _check_curve_bound(np.diff(keys[:, :3, 3], axis=0), "keys (the steps between their translations)")
+        if self.method == "min_acceleration":
+            return MinAccelerationCurve(times, keys)
         if self.method == "geodesic":
             curve = GeodesicCurve(times, keys)
             _check_curve_bound(curve.coefficient_bound(), "keys")
             return curve
         values = keys[:, :3, :].reshape(len(keys), 12)
+        rotation_values = values[:, list(ROTATION_ENTRIES)]
         if self.method == "natural":
             ambient = NaturalCurve(times, values)
+            breaks = times
         elif self.method == "cardinal":
             # The Hermite coefficients are about (1 - tension) * slope * spacing:
             # refuse what would overflow before scipy sees a non-finite slope.
@@ -850,12 +1021,18 @@ class Interpolator:
                     _within_bound(CardinalCurve(times, values, 0.0).coefficient_bound()):
                 _check_curve_bound(ambient.coefficient_bound(), f"tension {self.tension!r}",
                                    "choose a tension of smaller magnitude")
+            breaks = times[1:-1]
         else:
             ambient = BezierCurve(times, values)
+            breaks = times[[0, -1]]
         bound = ambient.coefficient_bound()
         _check_curve_bound(bound, "keys")
         _check_curve_bound(bound.max() * np.abs(self._W).max(), "W", "scale W or the keys down")
-        return _ProjectedCurve(ambient, self._W)
+        if self.method == "bezier":
+            lipschitz = bezier_lipschitz(rotation_values, times[0], times[-1])
+        else:
+            lipschitz = _cubic_lipschitz(ambient, breaks)
+        return _ProjectedCurve(ambient, self._W, breaks, lipschitz)
 
 
 class _ProjectedCurve(SE3Curve):
@@ -867,13 +1044,33 @@ class _ProjectedCurve(SE3Curve):
     ``project_se3(ambient(t), W)`` to ~1e-12.
     """
 
-    def __init__(self, ambient, W):
+    def __init__(self, ambient, W, breaks, lipschitz):
         self.domain = ambient.domain
         self._poses = ambient.pose_writer(W)
+        self._ambient = ambient
+        self._W = W
+        self.breaks = breaks              # where the curve's polynomial pieces meet
+        self._lipschitz = lipschitz       # bound on |A'(t)|_F of the rotation block per piece
 
     def write(self, t, out, *, gl=False, inverse=False, zeroed=False):
         """Samples at ``t`` (n,) into ``out`` (n, 4, 4) or (n, 16) (``gl``: column-major)."""
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
+
+    def derivatives(self, t, order):
+        """``[M, M', ...]`` (n, 4, 4) each: the ambient jet projected (``projected_jet``)."""
+        return projected_jet(self._ambient.derivatives(t, order), self._W)
+
+    def rates(self, t, order, *, frame, inverse=False):
+        """``[[omega, v], ...]`` (n, 6): the splines' fused fast path, else the generic jets."""
+        if hasattr(self._ambient, "rates"):
+            return self._ambient.rates(t, order, self._W, frame=frame, inverse=inverse)
+        return _generic_rates(self.derivatives, t, order, frame, inverse)
+
+    def singular_intervals(self, knots):
+        """The certified scan of the ambient rotation block (:func:`singular_intervals`)."""
+        def block(t):
+            return self._ambient.derivatives(t, 0)[0][:, list(ROTATION_ENTRIES)].reshape(-1, 3, 3)
+        return singular_intervals(block, self.breaks, self._lipschitz, W=self._W, knots=knots)
 
 
 class _InverseCurve(SE3Curve):
@@ -882,10 +1079,109 @@ class _InverseCurve(SE3Curve):
     def __init__(self, curve):
         self._curve = curve
         self.domain = curve.domain
+        self.breaks = curve.breaks
 
     def write(self, t, out, *, gl=False, inverse=False, zeroed=False):
         """As the inner curve's ``write``, with every sample inverted (in the same pass)."""
         self._curve.write(t, out, gl=gl, inverse=not inverse, zeroed=zeroed)
+
+    def derivatives(self, t, order):
+        """The jet of the inverse poses (:func:`glinterp.motion.inverse_jet`)."""
+        return inverse_jet(self._curve.derivatives(t, order))
+
+    def rates(self, t, order, *, frame):
+        """The inverse motion's rates: the inner fast path with ``inverse``, or the generic jets."""
+        if hasattr(self._curve, "rates"):
+            return self._curve.rates(t, order, frame=frame, inverse=True)
+        return _generic_rates(self._curve.derivatives, t, order, frame, True)
+
+    def singular_intervals(self, knots):
+        """The inner curve's (the inverted keys' ambient curve is what is projected)."""
+        scan = getattr(self._curve, "singular_intervals", None)
+        return scan(knots) if scan is not None else []
+
+
+def _check_metric_for(method, W):
+    """``min_acceleration`` is defined for the bi-invariant metric only: refuse another W."""
+    if method == "min_acceleration" and not np.array_equal(W, np.eye(3)):
+        raise GlinterpError(
+            f"W must be the identity for method 'min_acceleration', got {W.tolist()}: the "
+            "minimum-acceleration curve is defined for the bi-invariant metric; W belongs to the "
+            "projection methods (natural, cardinal, bezier)")
+
+
+def _derivative_order(order):
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)):
+        raise TypeError(f"order must be an int, 0, 1 or 2, got {type(order).__name__} {order!r}")
+    if order not in (0, 1, 2):
+        raise GlinterpError(f"order must be 0 (poses), 1 (velocities) or 2 (accelerations), got {order!r}")
+    return int(order)
+
+
+def _frame(frame):
+    if not isinstance(frame, str):
+        raise TypeError(f"frame must be a str, 'world' or 'body', got {type(frame).__name__} {frame!r}")
+    if frame not in FRAMES:
+        raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
+    return frame
+
+
+def _generic_rates(derivatives, t, order, frame, inverse):
+    """``[[omega, v], ...]`` from a curve's ``derivatives`` jets, in passes of _RATE_CHUNK samples."""
+    out = [np.empty((t.size, 6)) for _ in range(order)]
+    for start in range(0, t.size, _RATE_CHUNK):
+        stop = min(start + _RATE_CHUNK, t.size)
+        jet = derivatives(t[start:stop], order)
+        if inverse:
+            jet = inverse_jet(jet)
+        for target, rates in zip(out, angular_jet(jet, frame=frame)):
+            target[start:stop] = rates
+    return out
+
+
+def _curve_rates(curve, t, order, frame):
+    """Rates of order ``order`` (n, 6) of any curve the Interpolator builds."""
+    if hasattr(curve, "rates"):
+        rates = curve.rates(t, order, frame=frame)
+    else:
+        rates = _generic_rates(curve.derivatives, t, order, frame, False)
+    rates = rates[order - 1]
+    if not np.isfinite(rates).all():
+        where = float(t[np.flatnonzero(~np.isfinite(rates).all(axis=1))[0]])
+        raise GlinterpError(f"the derivative at t = {where!r} is not finite: the curve passes "
+                            "through the projection's singular set or overflows float64 there")
+    return rates
+
+
+def _cubic_lipschitz(ambient, breaks):
+    """Per-piece bound on |A'(t)|_F of a piecewise cubic's rotation block.
+
+    The power coefficients of each piece are its derivatives at the piece's
+    start (``c_k = A^(k)(x_s) / k!``), taken from the curve's own jet; the
+    bound is padded by 1e-9 relative for their rounding.
+    """
+    jet = ambient.derivatives(breaks[:-1], 3)
+    c = np.stack([jet[3] / 6.0, jet[2] / 2.0, jet[1], jet[0]])[..., list(ROTATION_ENTRIES)]
+    return ppoly_lipschitz(breaks, c) * (1.0 + 1e-9)
+
+
+def _scan_singular(curve, knots):
+    """The SingularIntervals of a built curve (none for curves that do not project)."""
+    scan = getattr(curve, "singular_intervals", None)
+    return tuple(scan(knots)) if scan is not None else ()
+
+
+def _singular_message(method, intervals):
+    """One warning for every interval: the keys, the t interval, and what to do."""
+    shown = "; ".join(f"between keys {i.key_before} and {i.key_after}, t in [{i.start:.6g}, {i.stop:.6g}] "
+                      f"(margin ratio down to {i.min_ratio:.3g})" for i in intervals[:5])
+    more = f"; and {len(intervals) - 5} more" if len(intervals) > 5 else ""
+    first = intervals[0]
+    return (f"the {method} curve passes through or near the singular set of the projection "
+            f"((sigma_2 + sign(det) sigma_3) / sigma_1 <= {SINGULAR_RATIO}) {shown}{more}: the "
+            "projected rotation turns very fast or jumps there. Use method 'min_acceleration' or "
+            f"'geodesic', or add a key between keys {first.key_before} and {first.key_after}; "
+            "the intervals are in interp.singular_intervals")
 
 
 def _within_bound(values):

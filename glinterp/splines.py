@@ -16,6 +16,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline, CubicSpline
 from scipy.special import gammaln, xlog1py, xlogy
 
+from .curve_derivatives import bezier_jet, ppoly_jet, ppoly_rate_table, ppoly_rates
 from .piecewise import Piecewise, cubic_basis
 from .projection import project_se3
 from .sampling import PoseWriter, ambient_rows
@@ -124,6 +125,78 @@ class CubicCurve:
         table = np.ascontiguousarray(np.transpose(ambient_rows(spline.c, W), (1, 2, 0)))
         pieces = Piecewise(spline.x, table, cubic_basis(spline.x))
         return PoseWriter(pieces.into, _exact_projection(self, W))
+
+    def derivatives(self, t: np.ndarray, order: int) -> list:
+        """The curve's entries and their first ``order`` time derivatives at ``t``.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Parameters; at a break, the segment that starts there (the last
+            segment at the end), as ``PPoly``.
+        order : int
+            0 to 3.
+
+        Returns
+        -------
+        list of ndarray, each shape (n, D)
+            ``[X, X', ..., X^(order)]`` (:func:`glinterp.curve_derivatives.ppoly_jet`).
+
+        Raises
+        ------
+        GlinterpError
+            ``order`` outside 0 .. 3 (TypeError if not an int).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> line = NaturalCurve(np.array([0.0, 1.0]), np.array([[0.0], [2.0]]))
+        >>> [x.tolist() for x in line.derivatives(np.array([0.5]), 1)]
+        [[[1.0]], [[2.0]]]
+        """
+        return ppoly_jet(self._spline.x, self._spline.c, t, order)
+
+    def rates(self, t: np.ndarray, order: int, W: np.ndarray, *, frame: str = "world",
+              inverse: bool = False) -> list:
+        """Velocities (and accelerations) of the curve projected onto SE(3) under ``W``: the fast path.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+        order : {1, 2}
+        W : ndarray, shape (3, 3)
+            The projection metric (validated by the caller).
+        frame : {"world", "body"}
+        inverse : bool
+            The rates of the inverse poses (``interpolate_inverse``).
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 6)
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``
+            (:func:`glinterp.curve_derivatives.ppoly_rates`: spline rows, the
+            Newton projection of order-0 sampling and the projection's jet,
+            chunk by chunk in structure-of-arrays layout). The per-segment
+            table for ``W`` is built on the first call and kept.
+
+        Raises
+        ------
+        GlinterpError
+            A bad ``order`` or ``frame``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> values = np.tile(np.eye(4)[:3].ravel(), (2, 1)); values[1, 3] = 2.0   # move 2 along x
+        >>> curve = NaturalCurve(np.array([0.0, 1.0]), values)
+        >>> curve.rates(np.array([0.5]), 1, np.eye(3))[0].tolist()
+        [[0.0, 0.0, 0.0, 2.0, 0.0, 0.0]]
+        """
+        key = np.asarray(W, dtype=np.float64).tobytes()
+        cached = getattr(self, "_rate_table", None)
+        if cached is None or cached[0] != key:
+            cached = self._rate_table = (key, ppoly_rate_table(self._spline.c, W))
+        return ppoly_rates(self._spline.x, cached[1], t, order, frame=frame, inverse=inverse)
 
 
 class NaturalCurve(CubicCurve):
@@ -332,6 +405,36 @@ class BezierCurve:
         def rows_into(t, out):
             np.matmul(rows_t, self._weights(t), out=out)
         return PoseWriter(rows_into, _exact_projection(self, W))
+
+    def derivatives(self, t: np.ndarray, order: int) -> list:
+        """The curve's entries and their first ``order`` time derivatives at ``t``.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Clamped to ``domain``, as the curve itself.
+        order : int
+            0 to 3.
+
+        Returns
+        -------
+        list of ndarray, each shape (n, D)
+            ``[B, B', ...]``: Bernstein polynomials of the hodograph's controls
+            (:func:`glinterp.curve_derivatives.bezier_jet`).
+
+        Raises
+        ------
+        GlinterpError
+            ``order`` outside 0 .. 3 (TypeError if not an int).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> curve = BezierCurve(np.array([0.0, 2.0]), np.array([[0.0], [4.0]]))
+        >>> [x.tolist() for x in curve.derivatives(np.array([1.0]), 1)]
+        [[[2.0]], [[2.0]]]
+        """
+        return bezier_jet(self._values, *self.domain, t, order)
 
 
 def _exact_projection(curve, W):

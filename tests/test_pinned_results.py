@@ -37,7 +37,9 @@ def build(method, case):
 
 
 @pytest.mark.parametrize("case", ["paper", "W", "inverse", "gl32", "random"])
-@pytest.mark.parametrize("method", glinterp.METHODS)
+# The methods that existed before the refactor (min_acceleration came later and is
+# checked against its own independent references in tests/test_min_acceleration.py).
+@pytest.mark.parametrize("method", ("natural", "cardinal", "bezier", "geodesic"))
 def test_order0_results_are_bit_for_bit_the_pre_refactor_ones(method, case):
     got = build(method, case).tolist()
     assert got == PRE_REFACTOR[(method, case)]
