@@ -810,7 +810,22 @@ class Interpolator:
             raise GlinterpError("kind 'jerk' is not available for method 'min_acceleration': its "
                                 "representation has derivatives up to order 2")
         curve = self._build()
-        return motion_cost(curve.derivatives, curve.breaks, kind=kind)
+        # Integrate in the unit time u = (t - t_0) / span, so that squares of the
+        # derivatives neither underflow nor overflow for key times of any scale,
+        # then scale back: int |x^(k)|^p dt = span^(1 - k p) int |d^k x / du^k|^p du.
+        start, span = curve.breaks[0], curve.breaks[-1] - curve.breaks[0]
+        order, power = COST_KINDS[kind], (1 if kind == "distance" else 2)
+
+        def unit_derivatives(u, k):
+            jet = curve.derivatives(np.clip(start + span * u, *curve.domain), k)
+            return [M if j == 0 else M * span ** j for j, M in enumerate(jet)]
+        unit = motion_cost(unit_derivatives, (curve.breaks - start) / span, kind=kind)
+        with np.errstate(over="ignore"):
+            scale = float(span) ** (1 - order * power)
+            result = Cost(unit.rotation * scale, unit.translation * scale)
+        if not np.isfinite(result.total):
+            raise GlinterpError(f"the {kind} cost overflows float64 for key times spanning {span:g}")
+        return result
 
     @property
     def singular_intervals(self) -> tuple:
@@ -999,7 +1014,7 @@ class Interpolator:
         """The method's SE(3) curve of ``keys``; a clear error if it would overflow."""
         _check_curve_bound(np.diff(keys[:, :3, 3], axis=0), "keys (the steps between their translations)")
         if self.method == "min_acceleration":
-            return MinAccelerationCurve(times, keys)
+            return _UnitTimeCurve(MinAccelerationCurve, times, keys)
         if self.method == "geodesic":
             curve = GeodesicCurve(times, keys)
             _check_curve_bound(curve.coefficient_bound(), "keys")
@@ -1051,10 +1066,18 @@ class _ProjectedCurve(SE3Curve):
         self._W = W
         self.breaks = breaks              # where the curve's polynomial pieces meet
         self._lipschitz = lipschitz       # bound on |A'(t)|_F of the rotation block per piece
+        self._warned = False              # the build warned: the samples' rank warning is redundant
 
     def write(self, t, out, *, gl=False, inverse=False, zeroed=False):
         """Samples at ``t`` (n,) into ``out`` (n, 4, 4) or (n, 16) (``gl``: column-major)."""
-        self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
+        if not self._warned:
+            self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
+            return
+        # A rank-deficient sample lies inside a reported interval (its ratio is ~0):
+        # the build's one warning already names it.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ProjectionWarning)
+            self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
 
     def derivatives(self, t, order):
         """``[M, M', ...]`` (n, 4, 4) each: the ambient jet projected (``projected_jet``)."""
@@ -1068,9 +1091,18 @@ class _ProjectedCurve(SE3Curve):
 
     def singular_intervals(self, knots):
         """The certified scan of the ambient rotation block (:func:`singular_intervals`)."""
+        # The ratio is invariant under scaling the block and W: scale both to ~1, so that
+        # the scan's Gram matrices neither overflow nor underflow whatever the keys' size.
+        scale = max(float(np.abs(self._ambient.coefficient_bound()[:, list(ROTATION_ENTRIES)]).max()),
+                    np.finfo(float).tiny)
+        W = self._W / np.abs(self._W).max()
+
         def block(t):
-            return self._ambient.derivatives(t, 0)[0][:, list(ROTATION_ENTRIES)].reshape(-1, 3, 3)
-        return singular_intervals(block, self.breaks, self._lipschitz, W=self._W, knots=knots)
+            rows = self._ambient.derivatives(t, 0)[0][:, list(ROTATION_ENTRIES)]
+            return (rows / scale).reshape(-1, 3, 3)
+        intervals = singular_intervals(block, self.breaks, self._lipschitz / scale, W=W, knots=knots)
+        self._warned = bool(intervals)
+        return intervals
 
 
 class _InverseCurve(SE3Curve):
@@ -1182,6 +1214,39 @@ def _singular_message(method, intervals):
             "projected rotation turns very fast or jumps there. Use method 'min_acceleration' or "
             f"'geodesic', or add a key between keys {first.key_before} and {first.key_after}; "
             "the intervals are in interp.singular_intervals")
+
+
+class _UnitTimeCurve(SE3Curve):
+    """A curve built on the key times mapped affinely onto [0, 1], in the original time.
+
+    For the minimum-acceleration solver, whose tolerances are absolute: its
+    optimum is invariant under an affine change of time (the cost scales by
+    ``span^-3`` uniformly), so solving on ``u = (t - t_0) / span`` and
+    evaluating at ``u(t)`` is the same curve for any scale of the key times
+    (1e-3 or 1e90). Derivative ``k`` is divided by ``span^k``. ``u(t_k)`` is
+    computed by the same expression as the inner curve's knots, so the keys
+    are hit exactly.
+    """
+
+    def __init__(self, build, times, keys):
+        self._start = float(times[0])
+        self._span = float(times[-1] - times[0])
+        self._curve = build(self._unit(times), keys)
+        self.domain = (float(times[0]), float(times[-1]))
+        self.breaks = self._start + self._span * self._curve.breaks
+        self.breaks[[0, -1]] = self.domain
+
+    def _unit(self, t):
+        return (np.asarray(t, dtype=np.float64) - self._start) / self._span
+
+    def write(self, t, out, *, gl=False, inverse=False, zeroed=False):
+        """As the inner curve's ``write``, at the unit times of ``t``."""
+        self._curve.write(self._unit(t), out, gl=gl, inverse=inverse, zeroed=zeroed)
+
+    def derivatives(self, t, order):
+        """The inner curve's jet at the unit times, derivative ``k`` divided by ``span^k``."""
+        jet = self._curve.derivatives(self._unit(t), order)
+        return [M if k == 0 else M * self._span ** -k for k, M in enumerate(jet)]
 
 
 def _within_bound(values):

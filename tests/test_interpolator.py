@@ -267,7 +267,7 @@ class TestBadInput:
         np.testing.assert_allclose(interp(1 + 1e-14), interp(1.0))   # rounding slack only
 
     @pytest.mark.parametrize("settings, match", [
-        (dict(method="spline"), "method must be one of 'natural', 'cardinal', 'bezier', 'geodesic', got 'spline'"),
+        (dict(method="spline"), "method must be one of 'natural', 'cardinal', 'bezier', 'geodesic', 'min_acceleration', got 'spline'"),
         (dict(W=-np.eye(3)), "W must be positive definite"),
         (dict(W=[[1, 2, 0], [0, 1, 0], [0, 0, 1]]), "W must be symmetric"),
         (dict(tension=np.nan), "tension must be finite"),

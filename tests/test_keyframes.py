@@ -44,7 +44,7 @@ def test_round_trip_is_exact(tmp_path_factory, seed, count, method, tension, off
         keys[:, :3, :3] = Rotation.random(count, random_state=seed % 2**31).as_matrix()
     keys[:, :3, 3] = rng.normal(size=(count, 3)) * 10.0 ** rng.integers(-8, 8, size=(count, 1)) + offset
     A = rng.normal(size=(3, 3))
-    W = A @ A.T + 0.5 * np.eye(3)
+    W = A @ A.T + 0.5 * np.eye(3) if method != "min_acceleration" else None   # min_acceleration: W = I only
     times = np.cumsum(rng.uniform(1e-3, 5.0, size=count)) + offset if timed and count else None
     original = glinterp.Interpolator(method, W=W, tension=tension, interpolate_inverse=inverse,
                                      keys=keys if count else None, times=times,

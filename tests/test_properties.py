@@ -32,6 +32,8 @@ def keyed(draw, method=None):
     count = draw(st.integers(4 if method == "cardinal" else 2, 7))
     keys = np.array([draw(rigid()) for _ in range(count)])
     W = random_spd(np.random.default_rng(draw(st.integers(0, 2 ** 32 - 1))), 50.0) if draw(st.booleans()) else None
+    if method == "min_acceleration":
+        W = None       # defined for the bi-invariant metric only
     return Interpolator(method, W=W, keys=keys, tension=draw(st.floats(-1, 1)))
 
 

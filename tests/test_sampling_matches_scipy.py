@@ -11,6 +11,7 @@ from scipy.interpolate import BPoly, CubicHermiteSpline, CubicSpline
 from scipy.spatial.transform import Rotation, Slerp
 
 import glinterp
+from glinterp.min_acceleration import MinAccelerationCurve
 from _reference import entries, from_entries, random_spd, svd_project_se3
 from glinterp.geodesic import GeodesicCurve
 from glinterp.sampling import PoseWriter
@@ -154,7 +155,8 @@ def test_rejected_samples_fall_back_to_the_svd_and_warn():
 @pytest.mark.parametrize("inverse", [False, True])
 def test_interpolator_sample_and_gl_match_the_reference_pipeline(method, inverse):
     keys = smooth_keys(7, seed=8)
-    W = None if method == "geodesic" else random_spd(np.random.default_rng(9), condition=3.0)
+    # geodesic ignores W; min_acceleration is defined for W = I only.
+    W = None if method in ("geodesic", "min_acceleration") else random_spd(np.random.default_rng(9), condition=3.0)
     interp = glinterp.Interpolator(method, W=W, keys=keys, interpolate_inverse=inverse)
     n = CHUNK + 321
     source = np.linalg.inv(keys) if inverse else keys
@@ -173,6 +175,10 @@ def test_interpolator_sample_and_gl_match_the_reference_pipeline(method, inverse
         ref[:, :3, :3] = Slerp(knots, Rotation.from_matrix(source[:, :3, :3]))(t).as_matrix()
         ref[:, :3, 3] = np.stack([np.interp(t, knots, source[:, i, 3]) for i in range(3)], -1)
         ref[:, 3, 3] = 1.0
+    elif method == "min_acceleration":
+        # The wiring (sampling, GL layout, inverse) against the class built directly on the
+        # unit-time knots; the curve itself is checked in tests/test_min_acceleration.py.
+        ref = MinAccelerationCurve(knots, source)(t)
     else:
         ref = reference_poses(ambient, t, interp.W)
     if inverse:
