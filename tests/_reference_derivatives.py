@@ -68,3 +68,14 @@ def poses(R, p):
     out[:, :3, 3] = p
     out[:, 3, 3] = 1.0
     return out
+
+
+def random_walk_keys(rng, count, step_degrees=60.0, spread=2.0):
+    """Keys whose consecutive rotations are ``step_degrees`` apart (random axes)."""
+    axes = rng.normal(size=(count - 1, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    steps = Rotation.from_rotvec(axes * np.radians(step_degrees)).as_matrix()
+    R = [Rotation.random(random_state=rng).as_matrix()]
+    for step in steps:
+        R.append(R[-1] @ step)
+    return poses(np.array(R), rng.uniform(-spread, spread, (count, 3)))

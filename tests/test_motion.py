@@ -3,6 +3,7 @@ cost functional, against finite differences of glinterp's own order-0 curves (th
 Interpolator as shipped), scipy's splines and rotations, and closed forms."""
 
 import warnings
+import zlib
 
 import numpy as np
 import pytest
@@ -19,20 +20,9 @@ from glinterp.curve_derivatives import (bezier_derivative_controls, bezier_jet, 
                                         projected_jet)
 from glinterp.motion import Cost, angular_jet, cost, inverse_jet
 from _reference import entries, random_spd
-from _reference_derivatives import finite_difference, poses, rot_z
+from _reference_derivatives import finite_difference, poses, random_walk_keys, rot_z
 
 METHODS = ("natural", "cardinal", "bezier", "geodesic")
-
-
-def random_walk_keys(rng, count, step_degrees=60.0, spread=2.0):
-    """Keys whose consecutive rotations are ``step_degrees`` apart (random axes)."""
-    axes = rng.normal(size=(count - 1, 3))
-    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
-    steps = Rotation.from_rotvec(axes * np.radians(step_degrees)).as_matrix()
-    R = [Rotation.random(random_state=rng).as_matrix()]
-    for step in steps:
-        R.append(R[-1] @ step)
-    return poses(np.array(R), rng.uniform(-spread, spread, (count, 3)))
 
 
 def geodesic_table(times, keys):
@@ -193,7 +183,7 @@ CASES = [(method, metric, inverse) for method in METHODS for metric in ("identit
 
 @pytest.mark.parametrize("method,metric,inverse", CASES)
 def test_every_method_matches_finite_differences_of_its_poses(method, metric, inverse):
-    rng = np.random.default_rng(hash((method, metric, inverse)) % 2 ** 32)
+    rng = np.random.default_rng(zlib.crc32(repr((method, metric, inverse)).encode()))
     W = None if metric == "identity" else random_spd(rng, condition=4.0)
     interp = Interpolator(method, W=W, interpolate_inverse=inverse,
                           keys=random_walk_keys(rng, 6, step_degrees=50.0))

@@ -1,0 +1,382 @@
+"""Derivatives, cost and singular intervals through the public Interpolator API, and the
+fifth method, against references independent of glinterp's derivative code: 8th-order
+central finite differences of the shipped order-0 poses, scipy's rotations and splines,
+and closed forms."""
+
+import warnings
+import zlib
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation
+
+import glinterp
+from glinterp import Cost, GlinterpError, Interpolator, ProjectionWarning, SingularInterval
+from _reference import random_rigid, random_spd
+from _reference_derivatives import angle_between, finite_difference, poses, random_walk_keys
+
+METHODS = glinterp.METHODS
+PROJECTED = ("natural", "cardinal", "bezier")
+
+
+def vee_of_skew(X):
+    return 0.5 * np.array([X[2, 1] - X[1, 2], X[0, 2] - X[2, 0], X[1, 0] - X[0, 1]])
+
+
+def fd_rates(interp, t, h, frame):
+    """[omega, v] and [d omega/dt, d2p/dt2] from finite differences of interp(t) (order 0)."""
+    M = interp(t)
+    dM, ddM = (finite_difference(lambda s: interp(s), t, h, d) for d in (1, 2))
+    R = M[:3, :3]
+    if frame == "world":
+        omega, alpha = vee_of_skew(dM[:3, :3] @ R.T), vee_of_skew(ddM[:3, :3] @ R.T)
+    else:
+        omega, alpha = vee_of_skew(R.T @ dM[:3, :3]), vee_of_skew(R.T @ ddM[:3, :3])
+    return np.concatenate([omega, dM[:3, 3]]), np.concatenate([alpha, ddM[:3, 3]])
+
+
+def piece_breaks(interp):
+    times = interp.times
+    return {"cardinal": times[1:-1], "bezier": times[[0, -1]]}.get(interp.method, times)
+
+
+def interior(interp, rng, count, margin):
+    breaks = piece_breaks(interp)
+    out = []
+    while len(out) < count:
+        t = rng.uniform(breaks[0], breaks[-1])
+        if np.min(np.abs(breaks - t)) > margin:
+            out.append(t)
+    return np.array(out)
+
+
+CASES = [(m, w, inv) for m in METHODS for w in ("identity", "spd") for inv in (False, True)
+         if not (m not in PROJECTED and w == "spd")]
+
+
+@pytest.mark.parametrize("method,metric,inverse", CASES)
+@pytest.mark.parametrize("frame", ["world", "body"])
+def test_derivatives_match_finite_differences_of_the_poses(method, metric, inverse, frame):
+    rng = np.random.default_rng(zlib.crc32(repr((method, metric, inverse, frame)).encode()))
+    W = random_spd(rng, condition=4.0) if metric == "spd" else None
+    times = np.cumsum(rng.uniform(0.5, 1.5, 6))
+    interp = Interpolator(method, W=W, interpolate_inverse=inverse, keys=random_walk_keys(rng, 6, 50.0),
+                          times=times)
+    h = 2e-3
+    t = interior(interp, rng, 4, margin=6 * h)
+    first, second = interp(t, order=1, frame=frame), interp(t, order=2, frame=frame)
+    assert first.shape == second.shape == (4, 6)
+    for i, ti in enumerate(t):
+        ref1, ref2 = fd_rates(interp, ti, h, frame)
+        assert np.abs(first[i] - ref1).max() <= 1e-8 * max(1.0, np.abs(ref1).max()), ti
+        assert np.abs(second[i] - ref2).max() <= 1e-6 * max(1.0, np.abs(ref2).max()), ti
+
+
+def test_geodesic_angular_velocity_is_the_log_over_the_interval_and_jumps_at_keys():
+    rng = np.random.default_rng(2)
+    keys = random_walk_keys(rng, 5, 100.0)
+    times = np.array([0.0, 0.3, 0.5, 1.1, 1.4])
+    interp = Interpolator("geodesic", keys=keys, times=times)
+    R = keys[:, :3, :3]
+    logs = Rotation.from_matrix(np.swapaxes(R[:-1], -1, -2) @ R[1:]).as_rotvec() / np.diff(times)[:, None]
+    steps = np.diff(keys[:, :3, 3], axis=0) / np.diff(times)[:, None]
+    t = np.concatenate([rng.uniform(0, 1.4, 30), times])
+    # At a key time, the segment that starts there; at the last time, the last segment.
+    segment = np.clip(np.searchsorted(times, t, side="right") - 1, 0, 3)
+    body = interp(t, order=1, frame="body")
+    assert np.allclose(body[:, :3], logs[segment], atol=1e-12)
+    assert np.allclose(body[:, 3:], steps[segment], atol=1e-12)
+    world = interp(t, order=1)
+    assert np.allclose(world[:, :3], np.einsum("nij,nj->ni", interp(t)[:, :3, :3], logs[segment]), atol=1e-12)
+    assert np.abs(interp(t, order=2)).max() < 1e-10
+
+
+def test_single_axis_natural_curve_turns_at_the_rate_of_its_projected_angle():
+    angles = np.radians([0.0, 50.0, 80.0, 170.0, 200.0])
+    keys = poses(Rotation.from_rotvec(np.outer(angles, [1.0, 0, 0])).as_matrix(), np.zeros((5, 3)))
+    interp = Interpolator("natural", keys=keys)
+    t = np.linspace(0.0, 1.0, 23)
+    C = CubicSpline(interp.times, np.cos(angles), bc_type="natural")
+    S = CubicSpline(interp.times, np.sin(angles), bc_type="natural")
+    expected = (C(t) * S(t, 1) - S(t) * C(t, 1)) / (C(t) ** 2 + S(t) ** 2)
+    for frame in ("world", "body"):
+        omega = interp.sample(23, order=1, frame=frame)
+        assert np.allclose(omega[:, 0], expected, rtol=1e-12, atol=1e-12)
+        assert np.abs(omega[:, 1:3]).max() < 1e-12
+
+
+def test_world_and_body_angular_accelerations_have_equal_norms():
+    rng = np.random.default_rng(5)
+    for method in METHODS:
+        W = random_spd(rng) if method in PROJECTED else None
+        interp = Interpolator(method, W=W, keys=random_walk_keys(rng, 7, 80.0))
+        world, body = (interp.sample(301, order=2, frame=f) for f in ("world", "body"))
+        assert np.allclose(np.linalg.norm(world[:, :3], axis=1), np.linalg.norm(body[:, :3], axis=1),
+                           rtol=1e-10, atol=1e-12), method
+        assert np.array_equal(world[:, 3:], body[:, 3:])
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2 ** 32 - 1), method=st.sampled_from(METHODS),
+       frame=st.sampled_from(["world", "body"]), inverse=st.booleans())
+def test_order_two_is_the_derivative_of_order_one(seed, method, frame, inverse):
+    rng = np.random.default_rng(seed)
+    W = random_spd(rng, condition=3.0) if method in PROJECTED else None
+    interp = Interpolator(method, W=W, interpolate_inverse=inverse, keys=random_walk_keys(rng, 5, 45.0))
+    h = 1e-3
+    t = interior(interp, rng, 1, margin=6 * h)[0]
+    reference = finite_difference(lambda s: interp(s, order=1, frame=frame), t, h)
+    assert np.abs(interp(t, order=2, frame=frame) - reference).max() <= 1e-7 * max(1.0, np.abs(reference).max())
+
+
+def test_sample_and_call_agree_and_order_zero_is_unchanged():
+    interp = glinterp.paper_interpolator("cardinal", W=np.diag([1.0, 2.0, 3.0]))
+    t = np.linspace(*interp.domain, 1001)
+    for order in (1, 2):
+        assert np.array_equal(interp.sample(1001, order=order), interp(t, order=order))
+    assert np.array_equal(interp.sample(1001, order=0), interp.sample(1001))
+    assert np.array_equal(interp(t, order=0), interp(t))
+    assert interp(0.5, order=1).shape == (6,)
+    assert interp(t.reshape(7, 11, 13), order=2, frame="body").shape == (7, 11, 13, 6)
+
+
+# ----------------------------------------------------------------------------
+# cost()
+
+def fd_acceleration_cost(interp):
+    """int |d omega/dt|^2, int |d2p/dt2|^2 from finite differences of the shipped poses."""
+    nodes, weights = np.polynomial.legendre.leggauss(12)
+    totals = np.zeros(2)
+    breaks = piece_breaks(interp)
+    for lo, hi in zip(breaks[:-1], breaks[1:]):
+        cuts = np.linspace(lo, hi, 9)
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            for x, w in zip(0.5 * (a + b) + 0.5 * (b - a) * nodes, 0.5 * (b - a) * weights):
+                step = min(1e-3, min(x - lo, hi - x) / 4.5)
+                _, second = fd_rates(interp, x, step, "body")
+                totals += w * np.array([second[:3] @ second[:3], second[3:] @ second[3:]])
+    return totals
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_cost_matches_finite_differences_of_the_poses_on_the_paper_keys(method):
+    interp = glinterp.paper_interpolator(method)
+    ours = interp.cost()
+    assert isinstance(ours, Cost) and ours.total == ours.rotation + ours.translation
+    reference = fd_acceleration_cost(interp)
+    assert ours.rotation == pytest.approx(reference[0], rel=1e-6, abs=1e-6)
+    assert ours.translation == pytest.approx(reference[1], rel=1e-6, abs=1e-6)
+
+
+def test_cost_closed_forms():
+    # Geodesic: the distance cost is the sum of the key angles and of the key distances.
+    rng = np.random.default_rng(8)
+    keys = random_walk_keys(rng, 6, 120.0)
+    geodesic = Interpolator("geodesic", keys=keys, times=np.cumsum(rng.uniform(0.2, 2.0, 6)))
+    R = keys[:, :3, :3]
+    distance = geodesic.cost("distance")
+    assert distance.rotation == pytest.approx(Rotation.from_matrix(np.swapaxes(R[:-1], -1, -2) @ R[1:])
+                                              .magnitude().sum(), rel=1e-12)
+    assert distance.translation == pytest.approx(np.linalg.norm(np.diff(keys[:, :3, 3], axis=0), axis=1).sum(),
+                                                 rel=1e-12)
+    # Natural and min_acceleration translate along the natural cubic: int |S''|^2 and int |S'''|^2.
+    spline = CubicSpline(geodesic.times, keys[:, :3, 3], bc_type="natural")
+    second = sum(quad(lambda s: float(np.sum(spline(s, 2) ** 2)), lo, hi, epsrel=1e-13)[0]
+                 for lo, hi in zip(spline.x[:-1], spline.x[1:]))
+    third = np.sum(np.sum((6 * spline.c[0]) ** 2, axis=1) * np.diff(spline.x))
+    for method in ("natural", "min_acceleration"):
+        interp = geodesic.copy(method=method)
+        assert interp.cost().translation == pytest.approx(second, rel=1e-10)
+    assert geodesic.copy(method="natural").cost("jerk").translation == pytest.approx(third, rel=1e-10)
+
+
+def test_cost_of_the_paper_keys_natural_is_1555():
+    assert round(glinterp.paper_interpolator("natural").cost().rotation) == 1555
+
+
+# ----------------------------------------------------------------------------
+# Singular intervals and the build-time warning.
+
+def two_keys(angle_degrees):
+    R1 = Rotation.from_rotvec([0.0, 0.0, np.radians(angle_degrees)]).as_matrix()
+    return poses(np.array([np.eye(3), R1]), np.array([[0.0, 0, 0], [1.0, 2.0, 3.0]]))
+
+
+@pytest.mark.parametrize("angle", [178.0, 179.9, 180.0])
+def test_nearly_opposite_keys_warn_once_naming_keys_interval_and_remedy(angle):
+    interp = Interpolator("natural", keys=two_keys(angle))
+    with pytest.warns(ProjectionWarning) as record:
+        interp.sample(1001)
+    assert len(record) == 1
+    message = str(record[0].message)
+    (interval,) = interp.singular_intervals
+    assert isinstance(interval, SingularInterval)
+    assert (interval.key_before, interval.key_after) == (0, 1)
+    assert interval.start < 0.5 < interval.stop
+    assert "between keys 0 and 1" in message and f"{interval.start:.6g}" in message
+    assert "'min_acceleration'" in message and "'geodesic'" in message and "add a key" in message
+    with warnings.catch_warnings():     # once per build: not again on further calls
+        warnings.simplefilter("error")
+        interp.sample(11)
+        interp(0.3)
+
+
+def test_no_warning_on_the_paper_keys_or_natural_cardinal_keys_up_to_150_degrees():
+    rng = np.random.default_rng(2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for method in METHODS:
+            interp = glinterp.paper_interpolator(method)
+            interp.sample(1000)
+            if method != "bezier":
+                assert interp.singular_intervals == ()
+        for trial in range(10):
+            count = int(rng.integers(4, 10))
+            axes = rng.normal(size=(count - 1, 3))
+            axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+            steps = Rotation.from_rotvec(axes * np.radians(rng.uniform(100.0, 150.0, (count - 1, 1)))).as_matrix()
+            R = [np.eye(3)]
+            for step in steps:
+                R.append(R[-1] @ step)
+            for method in ("natural", "cardinal"):
+                interp = Interpolator(method, keys=poses(np.array(R), rng.normal(size=(count, 3))))
+                interp.sample(100)
+                assert interp.singular_intervals == ()
+
+
+def test_every_visible_jump_of_a_million_samples_was_warned_and_lies_in_an_interval():
+    keys = random_rigid(np.random.default_rng(0), 100)
+    interp = Interpolator("natural", keys=keys)
+    with pytest.warns(ProjectionWarning) as record:
+        samples = interp.sample(10 ** 6)
+    assert len(record) == 1
+    intervals = interp.singular_intervals
+    t = np.linspace(*interp.domain, 10 ** 6)
+    jumps = np.flatnonzero(angle_between(samples[:-1, :3, :3], samples[1:, :3, :3]) > 1.0)
+    assert jumps.size > 0
+    inside = np.zeros(jumps.size, bool)
+    for interval in intervals:
+        inside |= (t[jumps] >= interval.start) & (t[jumps + 1] <= interval.stop)
+    assert inside.all(), t[jumps[~inside]]
+    for interval in intervals:
+        assert f"between keys {interval.key_before} and {interval.key_after}" in str(record[0].message) \
+            or len(intervals) > 5
+
+
+def test_methods_that_do_not_project_report_no_interval():
+    for method in ("geodesic", "min_acceleration"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            interp = Interpolator(method, keys=two_keys(180.0))
+            interp.sample(1001)
+        assert interp.singular_intervals == ()
+
+
+# ----------------------------------------------------------------------------
+# The fifth method through the whole Interpolator.
+
+def test_min_acceleration_is_the_fifth_method():
+    assert METHODS == ("natural", "cardinal", "bezier", "geodesic", "min_acceleration")
+    assert glinterp.interpolator.MIN_KEYS["min_acceleration"] == 2
+
+
+def test_min_acceleration_turns_the_paper_keys_at_a_constant_two_pi():
+    interp = glinterp.paper_interpolator("min_acceleration")      # keyed with the GL-style calls
+    omega = interp.sample(2001, order=1)
+    assert np.allclose(omega[:, :3], [2 * np.pi, 0.0, 0.0], atol=1e-6)
+    assert interp.cost().rotation <= 1e-6
+    assert interp.cost("distance").rotation == pytest.approx(2 * np.pi, rel=1e-9)
+    assert np.allclose(interp(interp.times), interp.keys, atol=1e-12)
+    gl = interp.getGLInterpolation(11)
+    assert np.array_equal(gl, np.swapaxes(interp.sample(11), -1, -2).reshape(11, 16))
+
+
+def test_min_acceleration_with_key_times_inputdata_and_two_keys_is_the_constant_rate_geodesic():
+    keys = two_keys(150.0)
+    interp = Interpolator("min_acceleration")
+    interp.inputdata(keys[0], time=2.0)
+    interp.inputdata(keys[1], time=5.0)
+    assert interp.domain == (2.0, 5.0)
+    t = np.linspace(2.0, 5.0, 101)
+    geodesic = interp.copy(method="geodesic")
+    assert np.allclose(interp(t), geodesic(t), atol=1e-10)
+    rates = interp(t, order=1, frame="body")
+    assert np.allclose(rates[:, :3], [0.0, 0.0, np.radians(150.0) / 3.0], atol=1e-10)
+    assert interp.cost().rotation < 1e-12
+
+
+def test_min_acceleration_inverse_mode_is_the_inverse_of_the_curve_of_the_inverted_keys():
+    fly = Interpolator("min_acceleration", interpolate_inverse=True)
+    for eye in [(0, 2, 10), (10, 2, 0), (0, 2, -10), (-10, 2, 0)]:
+        fly.IgluLookAt(*eye, 0, 0, 0, 0, 1, 0)
+    poses_of_camera = Interpolator("min_acceleration", keys=np.linalg.inv(fly.keys))
+    t = np.linspace(0, 1, 57)
+    assert np.allclose(fly(t), np.linalg.inv(poses_of_camera(t)), atol=1e-12)
+    assert np.allclose(fly.eye_positions(57), poses_of_camera.positions(57), atol=1e-12)
+    assert np.allclose(fly(fly.times), fly.keys, atol=1e-12)
+
+
+def test_min_acceleration_refuses_any_W_but_the_identity():
+    W = np.diag([1.0, 2.0, 3.0])
+    with pytest.raises(GlinterpError, match="W must be the identity for method 'min_acceleration'.*bi-invariant"):
+        Interpolator("min_acceleration", W=W)
+    interp = glinterp.paper_interpolator("min_acceleration")
+    with pytest.raises(GlinterpError, match="W must be the identity"):
+        interp.W = W
+    assert np.array_equal(interp.W, np.eye(3))                 # left as it was
+    projected = glinterp.paper_interpolator("natural", W=W)
+    with pytest.raises(GlinterpError, match="W must be the identity"):
+        projected.method = "min_acceleration"
+    assert projected.method == "natural"
+    with pytest.raises(GlinterpError, match="W must be the identity"):
+        projected.copy(method="min_acceleration")
+    assert Interpolator("min_acceleration", W=np.eye(3)).method == "min_acceleration"
+
+
+# ----------------------------------------------------------------------------
+# Bad input.
+
+def test_bad_order_frame_kind_t_and_too_few_keys():
+    interp = glinterp.paper_interpolator()
+    with pytest.raises(GlinterpError, match=r"order must be 0 \(poses\), 1 .* or 2 .*, got 3"):
+        interp(0.5, order=3)
+    with pytest.raises(GlinterpError, match="order must be 0"):
+        interp.sample(5, order=-1)
+    for bad in (1.0, True, "1", None):
+        with pytest.raises(TypeError, match="order must be an int"):
+            interp(0.5, order=bad)
+    with pytest.raises(GlinterpError, match="frame must be 'world' or 'body', got 'spatial'"):
+        interp(0.5, order=1, frame="spatial")
+    with pytest.raises(TypeError, match="frame must be a str"):
+        interp.sample(3, order=1, frame=0)
+    with pytest.raises(GlinterpError, match="kind must be one of 'distance', 'acceleration', 'jerk', got 'speed'"):
+        interp.cost("speed")
+    with pytest.raises(TypeError, match="kind must be a str"):
+        interp.cost(kind=2)
+    for bad in (np.nan, np.inf):
+        with pytest.raises(GlinterpError, match="t must be finite"):
+            interp(bad, order=1)
+    with pytest.raises(GlinterpError, match="t must lie in the curve's range"):
+        interp(1.5, order=2)
+    one = Interpolator(keys=[np.eye(4)])
+    with pytest.raises(GlinterpError, match="cost\\(\\) of method 'natural' needs at least 2 keys, got 1"):
+        one.cost()
+    three = Interpolator("cardinal", keys=np.stack([np.eye(4)] * 3))
+    with pytest.raises(GlinterpError, match="cost\\(\\) of method 'cardinal' needs at least 4 keys, got 3"):
+        three.cost()
+    with pytest.raises(GlinterpError, match="kind 'jerk' is not available for method 'min_acceleration'"):
+        glinterp.paper_interpolator("min_acceleration").cost("jerk")
+
+
+def test_a_derivative_on_the_singular_set_is_an_error_not_nan():
+    interp = Interpolator("natural", keys=two_keys(180.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ProjectionWarning)
+        with pytest.raises(GlinterpError, match="singular set"):
+            interp(0.5, order=1)
+        with pytest.raises(GlinterpError, match="does not converge|singular set"):
+            interp.cost()
