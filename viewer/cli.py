@@ -1,7 +1,9 @@
 """``glinterp``: the command line.
 
 ``glinterp view [SCENE]`` opens the live viewer (the default subcommand);
-``glinterp render OUT.png`` renders the same picture headless through EGL.
+``glinterp render OUT.png`` renders the same picture headless through EGL;
+``glinterp plot OUT.png`` draws each method's speed or acceleration over t
+with matplotlib (the ``plot`` extra; it needs no OpenGL).
 Exit status: 0 success, 2 bad arguments, a bad scene or output, a missing
 ``viewer`` extra, or no display / EGL; every error is one line on stderr.
 """
@@ -102,16 +104,44 @@ def build_parser():
     _add_settings(render)
     render.add_argument("--gif", action="store_true",
                         help="write an animated GIF of a cube moving along each curve instead (OUT must end in .gif)")
+    _add_plot(commands)
     return parser
+
+
+def parse_methods(text):
+    """``"natural,cardinal"`` -> a tuple of method names (argparse type)."""
+    methods = tuple(m.strip() for m in text.split(",") if m.strip())
+    unknown = [m for m in methods if m not in glinterp.METHODS]
+    if unknown or not methods:
+        raise argparse.ArgumentTypeError(f"must be a comma-separated list of {', '.join(glinterp.METHODS)}, "
+                                         f"got {text!r}")
+    return methods
+
+
+def _add_plot(commands):
+    plot = commands.add_parser("plot", help="plot each method's angular and linear speed over t (matplotlib)",
+                               description="Plot |omega(t)| and |dp/dt| (or the accelerations) over t for "
+                                           "each method through the scene's keys, keys marked, each "
+                                           "method's acceleration cost in the legend. Needs the plot extra.")
+    plot.add_argument("out", metavar="OUT.png", help="output PNG")
+    plot.add_argument("--scene", metavar="FILE", help="scene file (.py); default: the paper's example")
+    plot.add_argument("--methods", type=parse_methods, default=glinterp.METHODS, metavar="M1,M2,...",
+                      help=f"methods to plot (default: all, {','.join(glinterp.METHODS)})")
+    plot.add_argument("--quantity", choices=("speed", "acceleration", "both"), default="speed",
+                      help="speed: |omega| and |dp/dt|; acceleration: |d omega/dt| and |d2p/dt2|; both")
+    plot.add_argument("--size", type=parse_size, default=(1200, 800), metavar="WxH",
+                      help="picture size in pixels (default 1200x800)")
 
 
 def main(argv=None):
     """Run ``glinterp``; returns the exit status."""
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or argv[0] not in ("view", "render", "-h", "--help"):
+    if not argv or argv[0] not in ("view", "render", "plot", "-h", "--help"):
         argv = ["view", *argv]     # `glinterp [SCENE] [options]` means `glinterp view ...`
     args = parser.parse_args(argv)
+    if args.command == "plot":
+        return _plot(args)
     try:
         require_viewer_extra()
         if args.command == "render":
@@ -209,5 +239,27 @@ def _render(args):
         return _fail(_write_error(Path(args.out), exc))
     finally:
         ctx.release()
+    print(f"glinterp: wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def _plot(args):
+    """``glinterp plot``: matplotlib only, no OpenGL (see :mod:`glinterp.viewer.plot`)."""
+    from .plot import PlotError, plot_motion, require_matplotlib
+    try:
+        require_matplotlib()
+        _check_output(args.out, ".png")
+        scene = load_scene(args.scene) if args.scene else paper_scene()
+        title = f"scene {args.scene}" if args.scene else "the paper's example (Garpestad 2009)"
+        skipped = plot_motion(scene.objects + scene.camera_paths, args.out, methods=args.methods,
+                              quantity=args.quantity, size=args.size, title=title)
+    except (PlotError, SceneError, OutputError) as exc:
+        return _fail(str(exc))
+    except glinterp.GlinterpError as exc:
+        return _fail(f"cannot plot the scene: {exc}")
+    except OSError as exc:
+        return _fail(_write_error(Path(args.out), exc))
+    for line in skipped:
+        print(f"glinterp: skipped {line}", file=sys.stderr)
     print(f"glinterp: wrote {args.out}", file=sys.stderr)
     return 0
