@@ -1,18 +1,17 @@
-"""Speed of the analytic derivatives against order-0 sampling, measured in one run.
+"""Speed of the analytic derivatives against order-0 evaluation, through the public API, in one run.
 
     python benchmarks/derivatives.py [--repeats N]
     (from a worktree: PYTHONPATH=. python benchmarks/derivatives.py)
 
-Order 0 is ``glinterp.paper_interpolator("natural").sample(100000)``. Orders 1
-and 2 evaluate the same curve's data (its natural cubic spline in scipy's
-``PPoly`` layout, as the curve holds it) at the same 100,000 parameters:
-the fused structure-of-arrays path :func:`glinterp.curve_derivatives.ppoly_rates`
-(spline rows -> Newton projection -> projection jet -> ``[omega, v]`` /
-``[d omega/dt, d2p/dt2]``, world frame); the generic ``(n, 4, 4)`` jet path
-(``derivatives(t, order)`` of the curve protocol, then
-:func:`glinterp.motion.angular_jet`) is timed too, for reference. Also the cost functional on the paper's keys. Targets: order 1
-<= 3x order 0, order 2 <= 5x, cost <= 20 ms. Each figure is the minimum over
-the repeats (load bursts on a shared machine inflate single runs).
+The natural curve of the paper's keys at the same 100,000 parameters ``t``:
+order 0 ``interp(t)`` (poses) is the baseline; ``interp(t, order=1)``
+(``[omega, v]``, the fused structure-of-arrays path of the splines) and
+``interp(t, order=2)`` (``[d omega/dt, d2p/dt2]``) are timed against it, and
+the same for ``sample(n, order=...)``. Also ``interp.cost()`` on the paper's
+keys (natural) and, for reference, the other methods' order 1. Targets: order
+1 <= 3x order 0, order 2 <= 5x, cost <= 20 ms. Each figure is the minimum over
+the repeats, in interleaved rounds (load bursts on a shared machine inflate
+single runs).
 """
 
 import os
@@ -29,8 +28,6 @@ import numpy as np  # noqa: E402
 from scipy.interpolate import CubicSpline  # noqa: E402
 
 import glinterp  # noqa: E402
-from glinterp.curve_derivatives import ppoly_jet, ppoly_rate_table, ppoly_rates, projected_jet  # noqa: E402
-from glinterp.motion import angular_jet, cost  # noqa: E402
 
 SAMPLES = 100_000
 
@@ -60,42 +57,41 @@ def main():
     args = parser.parse_args()
 
     interp = glinterp.paper_interpolator("natural")
-    keys, times, W = interp.keys, interp.times, interp.W
-    spline = CubicSpline(times, keys[:, :3, :].reshape(len(keys), 12), bc_type="natural")
-    breaks, coefficients = spline.x, spline.c
-    t = np.linspace(times[0], times[-1], SAMPLES)
-
-    def derivatives(s, order):
-        return projected_jet(ppoly_jet(breaks, coefficients, s, order), W)
-
-    table = ppoly_rate_table(coefficients, W)       # once per curve, at build time
-
-    def order(k):
-        return ppoly_rates(breaks, table, t, k, frame="world")[k - 1]
-
-    # Same answers as the shipped order 0 and the generic (n, 4, 4) jet path; warm-up.
-    assert np.abs(derivatives(t, 0)[0] - interp.sample(SAMPLES)).max() < 1e-12
-    generic = angular_jet(derivatives(t, 2), frame="world")
-    assert all(np.abs(a - b).max() < 1e-9 * np.abs(a).max() for a, b in zip(generic, ppoly_rates(breaks, table, t, 2)))
+    t = np.linspace(*interp.domain, SAMPLES)
+    # Warm-up and a sanity check: the poses are the sampled ones.
+    assert np.array_equal(interp(t), interp.sample(SAMPLES))
+    assert interp(t, order=2).shape == (SAMPLES, 6)
 
     rounds = []
     for _ in range(3):     # interleaved rounds, so a load burst spoils a round, not a ratio
-        rounds.append((best_of(lambda: interp.sample(SAMPLES), args.repeats),
-                       best_of(lambda: order(1), args.repeats),
-                       best_of(lambda: order(2), args.repeats),
-                       best_of(lambda: cost(derivatives, times), args.repeats),
-                       best_of(lambda: angular_jet(derivatives(t, 2), frame="world"), max(3, args.repeats // 3))))
-    t0, t1, t2, tc, tg = np.min(np.array(rounds), axis=0)
-    value = cost(derivatives, times)
+        rounds.append((best_of(lambda: interp(t), args.repeats),
+                       best_of(lambda: interp(t, order=1), args.repeats),
+                       best_of(lambda: interp(t, order=2), args.repeats),
+                       best_of(lambda: interp.sample(SAMPLES), args.repeats),
+                       best_of(lambda: interp.sample(SAMPLES, order=1), args.repeats),
+                       best_of(lambda: interp.sample(SAMPLES, order=2), args.repeats),
+                       best_of(lambda: glinterp.paper_interpolator("natural").cost(), args.repeats)))
+    c0, c1, c2, s0, s1, s2, tc = np.min(np.array(rounds), axis=0)
+    value = interp.cost()
     print(f"CPU: {cpu_name()}")
-    print(f"numpy {np.__version__}, {SAMPLES:,} poses, natural curve of the paper's keys, "
+    print(f"numpy {np.__version__}, {SAMPLES:,} parameters, natural curve of the paper's keys, "
           f"min of {args.repeats} x 3 rounds")
-    print(f"order 0 sample(n)          {t0 * 1e3:8.2f} ms   1.00x")
-    print(f"order 1 [omega, v]         {t1 * 1e3:8.2f} ms   {t1 / t0:4.2f}x   (target <= 3x)")
-    print(f"order 2 [domega, d2p]      {t2 * 1e3:8.2f} ms   {t2 / t0:4.2f}x   (target <= 5x)")
-    print(f"order 2, generic 4x4 path  {tg * 1e3:8.2f} ms   {tg / t0:4.2f}x   (derivatives(t, 2) + angular_jet)")
-    print(f"cost('acceleration')       {tc * 1e3:8.2f} ms            (target <= 20 ms)"
+    print(f"interp(t)            order 0  {c0 * 1e3:8.2f} ms   1.00x")
+    print(f"interp(t, order=1)   [omega, v]      {c1 * 1e3:8.2f} ms   {c1 / c0:4.2f}x   (target <= 3x)")
+    print(f"interp(t, order=2)   [domega, d2p]   {c2 * 1e3:8.2f} ms   {c2 / c0:4.2f}x   (target <= 5x)")
+    print(f"sample(n)            order 0  {s0 * 1e3:8.2f} ms   1.00x")
+    print(f"sample(n, order=1)   {s1 * 1e3:8.2f} ms   {s1 / s0:4.2f}x")
+    print(f"sample(n, order=2)   {s2 * 1e3:8.2f} ms   {s2 / s0:4.2f}x")
+    print(f"cost() (build + quadrature)  {tc * 1e3:8.2f} ms   (target <= 20 ms)"
           f"   = Cost(rotation={value.rotation:.10g}, translation={value.translation:.10g})")
+    for method in glinterp.METHODS[1:]:
+        other = glinterp.paper_interpolator(method)
+        u = np.linspace(*other.domain, SAMPLES)
+        base = best_of(lambda: other(u), max(3, args.repeats // 3))
+        first = best_of(lambda: other(u, order=1), max(3, args.repeats // 3))
+        second = best_of(lambda: other(u, order=2), max(3, args.repeats // 3))
+        print(f"{method:17s} order 0 {base * 1e3:7.2f} ms, order 1 {first * 1e3:7.2f} ms ({first / base:4.2f}x), "
+              f"order 2 {second * 1e3:7.2f} ms ({second / base:4.2f}x)")
 
 
 if __name__ == "__main__":
