@@ -7,16 +7,16 @@ part of the paper's cost (14), bi-invariant metric, on the curve's own domain)
 divided by the optimum of the continuous problem. Both numbers come from
 independent references in ``tests/_optimal_reference.py``, which uses no
 glinterp code: each curve's cost by Gauss-Legendre quadrature per segment
-(per piece for min_acceleration) with ``d omega/dt = vee(R^T d2R/dt2)`` from
+(per key segment; min_acceleration is C2 across its internal pieces) with ``d omega/dt = vee(R^T d2R/dt2)`` from
 8th-order central differences that stay inside the segment (so the geodesic's
 and the cardinal spline's key instants, where they are not C2, are
 excluded: the geodesic is 0 inside its segments, its true cost with velocity
 jumps is infinite); the optimum by a discrete relaxation (16 and 32 nodes per
 segment, several starts, Richardson-extrapolated).
 
-Methods: glinterp's natural, cardinal, bezier and geodesic (through
-``glinterp.Interpolator(method, keys=...)``), ``min_acceleration``
-(:class:`glinterp.min_acceleration.MinAccelerationCurve`), and the peer,
+Methods: glinterp's five, natural, cardinal, bezier, geodesic and
+min_acceleration, each through ``glinterp.Interpolator(method, keys=...)``, and
+the peer,
 scipy's ``RotationSpline`` with a natural ``CubicSpline`` on positions.
 Keys at uniform times on [0, 1]: the paper's 4 keys; uniformly random
 rotations (K = 5..8, five seeded sets); random walks (20-60 degrees between
@@ -26,13 +26,13 @@ keys, three seeded sets).
 import argparse
 import os
 import sys
+import warnings
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
 import glinterp
-from glinterp.min_acceleration import MinAccelerationCurve
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 from _optimal_reference import fd_rotation_cost, optimal_rotation_cost  # noqa: E402
@@ -57,22 +57,23 @@ class Peer:
 
 
 def curves(keys):
-    """(name, callable, piece breaks) per method."""
+    """(name, callable, piece breaks) per method (near-singular projected curves are marked
+    in the table from ``singular_intervals``, so their build-time warning is silenced)."""
     K = len(keys)
     times = np.linspace(0.0, 1.0, K)
     out = []
-    for method in ("natural", "cardinal", "bezier", "geodesic"):
+    for method in glinterp.METHODS:
         if method == "cardinal" and K < 4:
             continue
-        interp = glinterp.Interpolator(method, keys=keys)
-        lo, hi = interp.domain
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", glinterp.ProjectionWarning)
+            interp = glinterp.Interpolator(method, keys=keys)
+            lo, hi = interp.domain
         if method == "bezier":
             breaks = np.linspace(lo, hi, K)
         else:
             breaks = times[(times >= lo - 1e-12) & (times <= hi + 1e-12)]
         out.append((method, interp, breaks))
-    mine = MinAccelerationCurve(times, keys)
-    out.append(("min_acceleration", mine, mine.breaks))
     out.append(("scipy peer", Peer(times, keys), times))
     return out
 
@@ -148,18 +149,21 @@ def main():
     args = parser.parse_args()
     header = f"| keys | optimum | " + " | ".join(METHODS) + " |"
     print("Rotation cost integral |d omega/dt|^2 dt divided by the independent optimum")
-    print("(geodesic: inside its segments; its true cost, with velocity jumps, is infinite)")
+    print("(geodesic: inside its segments; its true cost, with velocity jumps, is infinite;")
+    print(" *: the projected curve passes near its singular set, Interpolator.singular_intervals)")
     print(header)
     print("|" + "---|" * (len(METHODS) + 2))
     for label, keys in key_sets():
         optimum = optimal_rotation_cost(np.linspace(0, 1, len(keys)), keys[:, :3, :3])
-        costs = {name: fd_rotation_cost(curve, breaks) for name, curve, breaks in curves(keys)}
+        built = curves(keys)
+        costs = {name: fd_rotation_cost(curve, breaks) for name, curve, breaks in built}
+        near = {name for name, curve, _ in built if getattr(curve, "singular_intervals", ())}
         if optimum < 1e-6:
             cells = [f"{costs[m]:.3g}" for m in METHODS]
             print(f"| {label} (absolute costs) | {optimum:.2g} | " + " | ".join(cells) + " |")
         else:
-            cells = [f"{costs[m] / optimum:.4f}" if m != "geodesic" else f"({costs[m] / optimum:.2g})"
-                     for m in METHODS]
+            cells = [(f"{costs[m] / optimum:.4f}" if m != "geodesic" else f"({costs[m] / optimum:.2g})")
+                     + ("*" if m in near else "") for m in METHODS]
             print(f"| {label} | {optimum:.6g} | " + " | ".join(cells) + " |")
     if args.plot:
         plot_speed(args.plot)
