@@ -148,7 +148,19 @@ def inverse_jet(jet: Sequence[np.ndarray]) -> list:
 
 
 class Cost(NamedTuple):
-    """A cost functional split into its rotation and translation parts."""
+    """A cost functional split into its rotation and translation parts.
+
+    What :meth:`glinterp.Interpolator.cost` and :func:`cost` return.
+
+    Examples
+    --------
+    >>> from glinterp import Cost, paper_interpolator
+    >>> Cost(rotation=1.5, translation=2.0).total
+    3.5
+    >>> cost = paper_interpolator("natural").cost("acceleration")
+    >>> round(cost.rotation), round(cost.translation, 6)
+    (1555, 1123.2)
+    """
 
     rotation: float
     translation: float

@@ -60,7 +60,24 @@ _SIGMA_ERROR = 2e-4
 
 
 class SingularInterval(NamedTuple):
-    """An interval of t where the projected curve is near its singular set."""
+    """An interval of t where the projected curve is near its singular set.
+
+    :attr:`glinterp.Interpolator.singular_intervals` holds these.
+
+    Examples
+    --------
+    Two keys 179 degrees apart about z: the natural curve (a straight line in
+    the ambient space) passes near the singular set half-way.
+
+    >>> import warnings
+    >>> from glinterp import Interpolator, ProjectionWarning, rotation
+    >>> interp = Interpolator("natural", keys=[rotation(0, 0, 0, 1), rotation(179, 0, 0, 1)])
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", ProjectionWarning)
+    ...     (interval,) = interp.singular_intervals
+    >>> interval.key_before, interval.key_after, interval.start < 0.5 < interval.stop
+    (0, 1, True)
+    """
 
     start: float
     stop: float
