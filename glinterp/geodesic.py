@@ -3,6 +3,8 @@
 import numpy as np
 
 from .curve_derivatives import geodesic_jet
+from .motion import FRAMES
+from .errors import GlinterpError
 from .lie import so3_log
 from .piecewise import Piecewise
 from .sampling import PoseWriter, SE3Curve
@@ -179,3 +181,66 @@ class GeodesicCurve(SE3Curve):
         0.785398163397
         """
         return geodesic_jet(self._times, self._angles, self._jet_table, t, order)
+
+    def rates(self, t: np.ndarray, order: int, *, frame: str = "world", inverse: bool = False) -> list:
+        """Angular and linear velocity (and acceleration) in closed form: the fast path.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            At a key time, the segment that starts there (the last one at the end).
+        order : {1, 2}
+        frame : {"world", "body"}
+        inverse : bool
+            The rates of the inverse poses (``interpolate_inverse``).
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 6)
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``. On segment
+            k the body rate ``w = log(R_k^T R_{k+1}) / h_k`` and ``p' = (p_{k+1} -
+            p_k) / h_k`` are constant: ``omega_world = R w``, both accelerations
+            are 0. For the inverse ``[[R^T, -R^T p], [0, 1]]``: ``omega_world =
+            -w``, ``omega_body = -R w``, ``v = w x q - R^T p'`` and ``d2p/dt2 =
+            -w x (w x q) + 2 w x (R^T p')`` with ``q = R^T p``; the angular
+            acceleration is 0 again.
+
+        Raises
+        ------
+        GlinterpError
+            ``order`` not 1 or 2, ``frame`` not "world" or "body".
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from glinterp import rotation
+        >>> curve = GeodesicCurve(np.array([0.0, 2.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
+        >>> curve.rates(np.array([1.0]), 1)[0].round(12).tolist()
+        [[0.0, 0.0, 0.785398163397, 0.0, 0.0, 0.0]]
+        """
+        if isinstance(order, (bool, np.bool_)) or order not in (1, 2):
+            raise GlinterpError(f"order must be 1 or 2 for rates, got {order!r}")
+        if frame not in FRAMES:
+            raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        k = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._angles) - 1)
+        h = (self._times[k + 1] - self._times[k])[:, None]
+        w = self._omegas[k] / h
+        dp = (self._translations[k + 1] - self._translations[k]) / h
+        M = self(t)
+        R = M[:, :3, :3]
+        out = [np.empty((t.size, 6)) for _ in range(order)]
+        if not inverse:
+            out[0][:, :3] = np.einsum("nij,nj->ni", R, w) if frame == "world" else w
+            out[0][:, 3:] = dp
+            if order == 2:
+                out[1][:] = 0.0
+            return out
+        q = np.einsum("nji,nj->ni", R, M[:, :3, 3])              # R^T p
+        u = np.einsum("nji,nj->ni", R, dp)                        # R^T p'
+        out[0][:, :3] = -w if frame == "world" else -np.einsum("nij,nj->ni", R, w)
+        out[0][:, 3:] = np.cross(w, q) - u
+        if order == 2:
+            out[1][:, :3] = 0.0
+            out[1][:, 3:] = -np.cross(w, np.cross(w, q)) + 2.0 * np.cross(w, u)
+        return out

@@ -380,3 +380,22 @@ def test_a_derivative_on_the_singular_set_is_an_error_not_nan():
             interp(0.5, order=1)
         with pytest.raises(GlinterpError, match="does not converge|singular set"):
             interp.cost()
+
+
+@pytest.mark.parametrize("inverse", [False, True])
+@pytest.mark.parametrize("frame", ["world", "body"])
+def test_geodesic_closed_form_rates_equal_its_jets(inverse, frame):
+    from glinterp.geodesic import GeodesicCurve
+    from glinterp.motion import angular_jet, inverse_jet
+    rng = np.random.default_rng(21)
+    keys = random_walk_keys(rng, 7, 130.0, spread=5.0)
+    times = np.cumsum(rng.uniform(0.1, 2.0, 7))
+    curve = GeodesicCurve(times, keys)
+    t = np.concatenate([rng.uniform(times[0], times[-1], 500), times])
+    jet = curve.derivatives(t, 2)
+    expected = angular_jet(inverse_jet(jet) if inverse else jet, frame=frame)
+    fast = curve.rates(t, 2, frame=frame, inverse=inverse)
+    for a, b in zip(expected, fast):
+        assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(a).max())
+    with pytest.raises(GlinterpError, match="order must be 1 or 2"):
+        curve.rates(t, 3)
