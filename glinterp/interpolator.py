@@ -7,12 +7,12 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from ._checks import as_count, as_flag, as_float_array, as_metric, as_point3, as_scalar, as_times
+from .curve_derivatives import projected_jet
 from .errors import GlinterpError, ProjectionWarning
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
 from .lie import inverse
 from .min_acceleration import MinAccelerationCurve
-from .curve_derivatives import projected_jet
 from .motion import COST_KINDS, FRAMES, Cost, angular_jet, inverse_jet
 from .motion import cost as motion_cost
 from .projection import project_se3
