@@ -1193,8 +1193,13 @@ def _cubic_lipschitz(ambient, breaks):
     bound is padded by 1e-9 relative for their rounding.
     """
     jet = ambient.derivatives(breaks[:-1], 3)
-    c = np.stack([jet[3] / 6.0, jet[2] / 2.0, jet[1], jet[0]])[..., list(ROTATION_ENTRIES)]
-    return ppoly_lipschitz(breaks, c) * (1.0 + 1e-9)
+    # In each piece's own unit u = (t - x_s) / h_s the coefficients c_i h^(3 - i) are of
+    # the size of the values, so their norms cannot overflow for tiny or huge spacings;
+    # |dA/dt| = |dA/du| / h.
+    h = np.diff(breaks)[:, None]
+    c = np.stack([jet[3] / 6.0 * h ** 3, jet[2] / 2.0 * h ** 2, jet[1] * h, jet[0]])
+    unit = np.arange(len(breaks), dtype=np.float64)
+    return ppoly_lipschitz(unit, c[..., list(ROTATION_ENTRIES)]) / h[:, 0] * (1.0 + 1e-9)
 
 
 def _scan_singular(curve, knots):
@@ -1225,14 +1230,18 @@ class _UnitTimeCurve(SE3Curve):
     evaluating at ``u(t)`` is the same curve for any scale of the key times
     (1e-3 or 1e90). Derivative ``k`` is divided by ``span^k``. ``u(t_k)`` is
     computed by the same expression as the inner curve's knots, so the keys
-    are hit exactly.
+    are hit exactly. ``period`` (a closed loop's end) is mapped the same way.
     """
 
-    def __init__(self, build, times, keys):
+    def __init__(self, build, times, keys, *, period=None):
+        end = float(times[-1]) if period is None else float(period)
         self._start = float(times[0])
-        self._span = float(times[-1] - times[0])
-        self._curve = build(self._unit(times), keys)
-        self.domain = (float(times[0]), float(times[-1]))
+        self._span = end - self._start
+        if period is None:
+            self._curve = build(self._unit(times), keys)
+        else:                     # a closed loop: back at key 0 at u = 1
+            self._curve = build(self._unit(times), keys, period=float(self._unit(end)))
+        self.domain = (self._start, end)
         self.breaks = self._start + self._span * self._curve.breaks
         self.breaks[[0, -1]] = self.domain
 

@@ -399,3 +399,21 @@ def test_geodesic_closed_form_rates_equal_its_jets(inverse, frame):
         assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(a).max())
     with pytest.raises(GlinterpError, match="order must be 1 or 2"):
         curve.rates(t, 3)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("scale", [1e-90, 1e-3, 1e3, 1e90])
+def test_derivatives_and_cost_scale_with_the_key_times(method, scale):
+    # t -> scale t: poses unchanged, order k divided by scale^k, cost (14) by scale^3.
+    keys = random_walk_keys(np.random.default_rng(4), 6, 70.0)
+    unit = Interpolator(method, keys=keys)
+    scaled = Interpolator(method, keys=keys, times=unit.times * scale)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.allclose(scaled.sample(33), unit.sample(33), atol=1e-12)
+        for order in (1, 2):
+            assert np.allclose(scaled.sample(33, order=order) * scale ** order, unit.sample(33, order=order),
+                               rtol=1e-10, atol=1e-9)
+        cost, reference = scaled.cost(), unit.cost()
+    assert cost.rotation * scale ** 3 == pytest.approx(reference.rotation, rel=1e-9, abs=1e-12)
+    assert cost.translation * scale ** 3 == pytest.approx(reference.translation, rel=1e-9, abs=1e-12)
