@@ -356,3 +356,17 @@ def test_closed_loops_are_left_invariant_rigid_and_pass_through_every_key(method
     assert np.abs(np.swapaxes(poses[:, :3, :3], 1, 2) @ poses[:, :3, :3] - np.eye(3)).max() < 1e-12
     np.testing.assert_allclose(loop(np.append(times, period)), np.concatenate([keys, keys[:1]]),
                                rtol=0, atol=1e-10)
+
+
+def test_min_acceleration_loop_is_c2_at_the_seam_as_at_every_key():
+    keys = random_rigid(np.random.default_rng(41), 4, spread=2.0)
+    loop = Interpolator("min_acceleration", keys=keys, closed=True, times=[0.0, 1.0, 2.0, 3.5], period=4.5)
+    assert loop.domain == (0.0, 4.5)
+    np.testing.assert_allclose(loop(np.array([0.0, 1.0, 2.0, 3.5, 4.5])), np.concatenate([keys, keys[:1]]),
+                               rtol=0, atol=1e-9)
+    for order in (0, 1, 2):
+        interior, seam = jumps(loop, order, loop.times[1:], seam=True)
+        assert max(interior) <= 1e-6 and seam <= 1e-6, (order, interior, seam)
+    np.testing.assert_allclose(loop(1.3 + 4.5), loop(1.3), rtol=0, atol=1e-12)
+    with pytest.raises(GlinterpError, match=r"needs at least 3 keys for a closed loop"):
+        Interpolator("min_acceleration", keys=keys[:2], closed=True).sample(3)

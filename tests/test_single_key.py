@@ -31,8 +31,8 @@ def numpy_inverse(M):
 @pytest.mark.parametrize("method", glinterp.METHODS)
 def test_every_output_of_a_single_key_is_that_key(method, inverse):
     key = one_key()
-    interp = Interpolator(method, keys=[key], interpolate_inverse=inverse, W=np.diag([1.0, 2.0, 5.0]),
-                          tension=0.4)
+    W = np.eye(3) if method == "min_acceleration" else np.diag([1.0, 2.0, 5.0])   # (it takes W = I only)
+    interp = Interpolator(method, keys=[key], interpolate_inverse=inverse, W=W, tension=0.4)
     assert interp.domain == (0.0, 1.0) and interp.times.tolist() == [0.0]
     samples = interp.sample(7)
     assert samples.shape == (7, 4, 4)
@@ -60,7 +60,7 @@ def test_a_single_key_with_a_time_has_the_domain_of_that_instant(method):
         interp(3.0)
 
 
-@pytest.mark.parametrize("method", ["natural", "cardinal", "geodesic"])
+@pytest.mark.parametrize("method", ["natural", "cardinal", "geodesic", "min_acceleration"])
 def test_a_single_closed_key_is_constant_round_the_loop(method):
     key = one_key(3)
     loop = Interpolator(method, keys=[key], closed=True)
@@ -153,3 +153,15 @@ def test_adding_a_second_key_turns_the_constant_into_a_motion():
     interp.IglTranslated(2, 0, 0)
     interp.IPushMatrix()
     np.testing.assert_allclose(interp.positions(3)[:, 0], [0.0, 1.0, 2.0], rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("inverse", [False, True])
+@pytest.mark.parametrize("method", glinterp.METHODS)
+def test_velocities_and_accelerations_of_a_single_key_are_zero(method, inverse):
+    interp = Interpolator(method, keys=[one_key(6)], interpolate_inverse=inverse)
+    for order in (1, 2):
+        for frame in ("world", "body"):
+            rates = interp(np.array([0.0, 0.5, 1.0]), order=order, frame=frame)
+            assert rates.shape == (3, 6) and not rates.any()
+            sampled = interp.sample(4, order=order, frame=frame)
+            assert sampled.shape == (4, 6) and not sampled.any()
