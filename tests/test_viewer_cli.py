@@ -126,7 +126,7 @@ def test_a_failed_render_leaves_an_existing_output_as_it_was(tmp_path, capsys):
 
 @pytest.mark.parametrize("name, text, fragment", [
     ("missing.py", None, "does not exist"),
-    ("notes.txt", "hello", "is not a Python file"),
+    ("notes.txt", "hello", "is neither a Python file nor a keyframe file"),
     ("raises.py", "import glinterp\nx = 1 / 0\n", "raised ZeroDivisionError: division by zero (line 2)"),
     ("empty.py", "import glinterp\n", "defines no glinterp.Interpolator"),
     ("onekey.py", "import glinterp\ni = glinterp.Interpolator()\ni.IPushMatrix()\n", "needs at least 2 keys"),

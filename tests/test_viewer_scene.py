@@ -3,6 +3,7 @@
 import io
 import os
 import textwrap
+import time
 
 import numpy as np
 import pytest
@@ -47,7 +48,7 @@ def test_scene_collects_interpolators_in_definition_order_and_splits_camera_path
 
 @pytest.mark.parametrize("name, text, message", [
     ("missing.py", None, "does not exist"),
-    ("scene.txt", "x = 1", "not a Python file"),
+    ("scene.txt", "x = 1", "is neither a Python file nor a keyframe file"),
     ("raises.py", "import glinterp\n\n1 / 0\n", "raised ZeroDivisionError: division by zero (line 3)"),
     ("syntax.py", "def (:\n", "raised SyntaxError"),
     ("empty.py", "x = 1\n", "defines no glinterp.Interpolator"),
@@ -85,6 +86,16 @@ def touch_later(path, text, seconds):
     os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns + int(seconds * 1e9)))
 
 
+def settled_poll(watcher):
+    """poll(), then again until a re-run it started has finished (the run has its own thread)."""
+    result = watcher.poll()
+    deadline = time.monotonic() + 60
+    while result is None and watcher.loading and time.monotonic() < deadline:
+        time.sleep(0.01)
+        result = watcher.poll()
+    return result
+
+
 def test_watcher_reruns_on_save_and_keeps_the_last_good_scene_on_a_broken_edit(tmp_path):
     path = write(tmp_path / "live.py", TWO_KEYS.format(name="a", x=0))
     clock, errors = FakeClock(), io.StringIO()
@@ -94,20 +105,20 @@ def test_watcher_reruns_on_save_and_keeps_the_last_good_scene_on_a_broken_edit(t
     touch_later(path, TWO_KEYS.format(name="a", x=5), 1)
     assert watcher.poll() is None                       # not yet 0.25 s later: no check
     clock.now = 0.3
-    changed = watcher.poll()
+    changed = settled_poll(watcher)
     assert changed is not None and changed is not first
     assert changed.objects[0].keys[0, 0, 3] == 5.0
 
     touch_later(path, "import glinterp\nraise ValueError('half-typed edit')\n", 2)
     clock.now = 0.6
-    assert watcher.poll() is None
+    assert settled_poll(watcher) is None
     assert watcher.scene is changed                     # the last good scene stays
     assert "ValueError: half-typed edit" in errors.getvalue()
     assert "keeping the last good scene" in errors.getvalue()
 
     touch_later(path, TWO_KEYS.format(name="b", x=9), 3)
     clock.now = 0.9
-    assert watcher.poll().objects[0].keys[0, 0, 3] == 9.0   # recovers once fixed
+    assert settled_poll(watcher).objects[0].keys[0, 0, 3] == 9.0   # recovers once fixed
 
 
 def test_geometry_is_getglinterpolation_and_positions_of_every_object():

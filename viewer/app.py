@@ -10,10 +10,13 @@ events and a loop) and headless rendering through EGL
 
 import dataclasses
 import sys
+from datetime import datetime
+from pathlib import Path
 
 import glinterp
 
 from .camera import OrbitCamera, perspective_matrix
+from .export import save_keyframes, shown_interpolators
 from .geometry import MAX_SAMPLES, Settings, build_geometry
 from .renderer import Renderer
 from .scene import SceneError
@@ -81,15 +84,29 @@ class ViewerApp:
         self.phase = None           # the moving cube's fraction of each curve; None: not shown
         self.flying = False
         self.flight_phase = 0.0
+        self.camera_moved = False   # orbited, panned or zoomed since the last framing
+        self.cost = None            # the first curve's acceleration cost (glinterp.Cost), if known
         self._needs_build = True
+        self._reframe = False
 
     # -- what is shown -------------------------------------------------------------
 
     @property
     def method(self):
-        """The method shown: the override, or the first object's own."""
-        self.update()
-        return self.settings.method or (self.geometry.objects[0].method if self.geometry.objects else "-")
+        """The method drawn: the first curve's (which keeps its own when it cannot take the setting)."""
+        first = self._first_curve()
+        return first.method if first is not None else "-"
+
+    @property
+    def requested_method(self):
+        """The method asked for: the setting, else the one drawn."""
+        return self.settings.method or self.method
+
+    @property
+    def method_refusal(self):
+        """Why the first curve does not show the requested method, or None."""
+        first = self._first_curve()
+        return None if first is None else self.geometry.refusal(first)
 
     @property
     def tension(self):
@@ -99,15 +116,45 @@ class ViewerApp:
             return self.settings.tension
         return self.geometry.objects[0].tension if self.geometry.objects else 0.0
 
+    def _first_curve(self):
+        """The first object as drawn, else the first camera path; None for an empty geometry."""
+        self.update()
+        curves = self.geometry.objects or self.geometry.camera_paths
+        return curves[0] if curves else None
+
     def change(self, **changes):
         """Replace settings (``samples``, ``method``, ``tension``); re-sampled on the next frame."""
         self.settings = dataclasses.replace(self.settings, **changes)
         self._needs_build = True
 
     def set_scene(self, scene):
-        """Show ``scene`` instead (live reloading); the camera stays where it is."""
-        self.scene = scene
+        """Show ``scene`` instead (live reloading).
+
+        What the scene file itself changed wins over the viewer's settings: a
+        new ``samples`` value is taken, and a change of its curves' methods or
+        tensions drops the method / tension chosen in the viewer. The camera
+        reframes to the new scene unless the user moved it since the last
+        framing.
+        """
+        old, self.scene = self.scene, scene
+        changes = {}
+        if scene.samples is not None and scene.samples != old.samples:
+            changes["samples"] = scene.samples
+        if _curve_settings(scene, "method") != _curve_settings(old, "method"):
+            changes["method"] = None
+        if _curve_settings(scene, "tension") != _curve_settings(old, "tension"):
+            changes["tension"] = None
+        self.settings = dataclasses.replace(self.settings, **changes)
         self._needs_build = True
+        self._reframe = not self.camera_moved
+
+    def save_keyframes(self, folder):
+        """Write the shown curves (with the current method and tension) as keyframe files
+        in ``folder``, named after the scene and the time; returns the paths."""
+        self.update()
+        stamp = datetime.now().strftime("%Y%m%d-%H%M%S-%f")
+        name = Path(self.scene.source).stem if self.scene.source else "glinterp"
+        return save_keyframes(shown_interpolators(self.geometry), Path(folder) / f"{name}-{stamp}.json")
 
     def update(self, aspect=FALLBACK_ASPECT):
         """Re-sample and upload if the scene or the settings changed (only then).
@@ -128,14 +175,17 @@ class ViewerApp:
             print(f"glinterp: {note}", file=sys.stderr)
         first = self.geometry is None
         self.geometry = geometry
+        self.cost = _acceleration_cost(geometry)
         self.renderer.upload(geometry)
-        if first:
+        if first or (self._reframe and not self.camera_moved):
             self.home(aspect)
+        self._reframe = False
 
     def home(self, aspect):
-        """The default view of the current curves (at start, and the window's R key)."""
+        """The default view of the current curves (at start, on reload, and the window's R key)."""
         self.update(aspect)
         self.flying = False
+        self.camera_moved = False
         self.camera.home(self.geometry.bounds_points(), aspect)
 
     # -- animation -----------------------------------------------------------------
@@ -165,9 +215,13 @@ class ViewerApp:
                 self.flying, self.flight_phase = False, 0.0
 
     def status(self):
-        """Method, samples, tension and the animation state, as the window title shows them."""
-        return (f"glinterp - {self.method} - {self.settings.samples} samples - "
-                f"tension {self.tension:.1f}{' - playing' if self.playing else ''}"
+        """Method (the one drawn, and why not the one asked for), samples, tension,
+        the acceleration cost and the animation state, as the window title shows them."""
+        refusal = self.method_refusal
+        method = self.method if refusal is None else \
+            f"{self.method} ({self.requested_method} cannot be drawn: {_first_clause(refusal)})"
+        return (f"glinterp - {method} - {self.settings.samples} samples - "
+                f"tension {self.tension:.1f}{_describe_cost(self.cost)}{' - playing' if self.playing else ''}"
                 f"{' - flying' if self.flying else ''}")
 
     # -- the frame -----------------------------------------------------------------
@@ -205,3 +259,33 @@ class ViewerApp:
         """Free the renderer if this app made it."""
         if self._own_renderer:
             self.renderer.release()
+
+
+def _curve_settings(scene, name):
+    return tuple(getattr(i, name) for i in (*scene.objects, *scene.camera_paths))
+
+
+def _acceleration_cost(geometry):
+    """``cost()`` of the first curve as drawn (:class:`glinterp.Cost`); None when the
+    library has no cost or the curve cannot give one."""
+    curves = geometry.objects or geometry.camera_paths
+    if not curves or not hasattr(curves[0], "cost"):
+        return None
+    try:
+        return curves[0].cost("acceleration")
+    except glinterp.GlinterpError as exc:
+        print(f"glinterp: no acceleration cost: {exc}", file=sys.stderr)
+        return None
+
+
+def _describe_cost(cost):
+    if cost is None:
+        return ""
+    return (f" - acceleration cost {cost.total:.4g} (rotation {cost.rotation:.4g}, "
+            f"translation {cost.translation:.4g})")
+
+
+def _first_clause(reason, limit=100):
+    """The library's reason up to its advice (after the first ': '), at most ``limit`` characters."""
+    clause = reason.split(": ")[0]
+    return clause if len(clause) <= limit else clause[:limit - 3] + "..."

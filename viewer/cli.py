@@ -1,7 +1,10 @@
 """``glinterp``: the command line.
 
 ``glinterp view [SCENE]`` opens the live viewer (the default subcommand);
-``glinterp render OUT.png`` renders the same picture headless through EGL.
+``glinterp render OUT.png`` renders the same picture headless through EGL;
+``glinterp export OUT.glb|OUT.gltf|OUT.json`` writes the motion as a glTF
+scene or as keyframe files (:mod:`glinterp.viewer.export`). A SCENE is a
+``.py`` script or a ``.json`` keyframe file.
 Exit status: 0 success, 2 bad arguments, a bad scene or output, a missing
 ``viewer`` extra, or no display / EGL; every error is one line on stderr.
 """
@@ -16,6 +19,7 @@ from pathlib import Path
 import glinterp
 
 from .dependencies import MissingExtraError, require, require_viewer_extra
+from .export import EXPORT_SUFFIXES, GLTF_SUFFIXES, export_geometry
 from .geometry import DEFAULT_SAMPLES, MAX_SAMPLES, Settings
 from .scene import SceneError, SceneWatcher, load_scene, paper_scene
 
@@ -72,36 +76,67 @@ def parse_tension(text):
     return value
 
 
-def _add_settings(parser):
+def parse_positive(text):
+    """A positive, finite number (argparse type, for --fps and --duration)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be positive and finite, got {text!r}")
+    return value
+
+
+def _add_method(parser):
     parser.add_argument("--method", choices=glinterp.METHODS,
                         help="interpolation method for every curve (default: each scene's own; natural for the paper)")
+    parser.add_argument("--tension", type=parse_tension, help="cardinal-spline tension c (0: Catmull-Rom)")
+
+
+def _add_settings(parser):
+    _add_method(parser)
     parser.add_argument("--samples", type=parse_samples,
                         help=f"samples per curve (default: the scene's `samples`, else {DEFAULT_SAMPLES} as in the paper)")
-    parser.add_argument("--tension", type=parse_tension, help="cardinal-spline tension c (0: Catmull-Rom)")
     parser.add_argument("--size", type=parse_size, default=DEFAULT_SIZE, metavar="WxH",
                         help="picture / window size in pixels (default 1024x768)")
 
 
 def build_parser():
-    """The argument parser of ``glinterp`` (subcommands ``view`` and ``render``)."""
+    """The argument parser of ``glinterp`` (subcommands ``view``, ``render`` and ``export``)."""
     parser = _Parser(
         prog="glinterp",
         description="View or render SE(3) keyframe interpolation: red key cubes, dark interpolated "
                     "cubes and the path, as in Garpestad (2009).")
-    commands = parser.add_subparsers(dest="command", metavar="{view,render}", parser_class=_Parser)
+    commands = parser.add_subparsers(dest="command", metavar="{view,render,export}", parser_class=_Parser)
     view = commands.add_parser("view", help="open the live viewer window (default)",
                                description="Open the live viewer. SCENE is a Python file building "
-                                           "glinterp.Interpolator objects; it is re-run when saved. "
+                                           "glinterp.Interpolator objects, or a glinterp keyframe file (.json); "
+                                           "it is loaded again when saved. "
                                            "Without SCENE: the paper's example. Press H in the window for keys.")
-    view.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (.py)")
+    view.add_argument("scene", nargs="?", metavar="SCENE", help="scene file (.py or keyframe .json)")
     _add_settings(view)
     render = commands.add_parser("render", help="render a PNG headless through EGL (no display needed)",
                                  description="Render the viewer's picture headless through EGL.")
     render.add_argument("out", metavar="OUT.png", help="output PNG (a .gif with --gif)")
-    render.add_argument("--scene", metavar="FILE", help="scene file (.py); default: the paper's example")
+    render.add_argument("--scene", metavar="FILE",
+                        help="scene file (.py or keyframe .json); default: the paper's example")
     _add_settings(render)
     render.add_argument("--gif", action="store_true",
                         help="write an animated GIF of a cube moving along each curve instead (OUT must end in .gif)")
+    export = commands.add_parser(
+        "export", help="write the motion as a glTF scene (.glb, .gltf) or keyframe files (.json)",
+        description="Write the scene's motion as an animated glTF 2.0 scene (.glb binary, .gltf with the "
+                    "buffer embedded; cubes of the viewer's size, baked LINEAR samples) or as glinterp "
+                    "keyframe files (.json: OUT.json for one curve, OUT-0.json, OUT-1.json ... for several, "
+                    "objects first, then camera paths).")
+    export.add_argument("out", metavar="OUT", help="output file: .glb, .gltf or .json")
+    export.add_argument("--scene", metavar="FILE",
+                        help="scene file (.py or keyframe .json); default: the paper's example")
+    _add_method(export)
+    export.add_argument("--fps", type=parse_positive,
+                        help="glTF: samples per second of the baked animation (default 60)")
+    export.add_argument("--duration", type=parse_positive,
+                        help="glTF: seconds each curve plays (default: 1 s per key segment)")
     return parser
 
 
@@ -109,10 +144,12 @@ def main(argv=None):
     """Run ``glinterp``; returns the exit status."""
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or argv[0] not in ("view", "render", "-h", "--help"):
+    if not argv or argv[0] not in ("view", "render", "export", "-h", "--help"):
         argv = ["view", *argv]     # `glinterp [SCENE] [options]` means `glinterp view ...`
     args = parser.parse_args(argv)
     try:
+        if args.command == "export":   # no GL: needs neither the viewer extra nor a display
+            return _export(args)
         require_viewer_extra()
         if args.command == "render":
             _check_output(args.out, ".gif" if args.gif else ".png")
@@ -123,6 +160,29 @@ def main(argv=None):
         return _fail(f"cannot draw the scene: {exc}")
     except KeyboardInterrupt:
         return 130
+
+
+def _export(args):
+    suffix = Path(args.out).suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise OutputError(f"OUT must end in {', '.join(EXPORT_SUFFIXES)}, got {args.out!r}")
+    if suffix not in GLTF_SUFFIXES and (args.fps is not None or args.duration is not None):
+        raise OutputError(f"--fps and --duration are for glTF (.glb, .gltf); a keyframe file "
+                          f"({args.out}) keeps the keys, not samples")
+    from .app import scene_geometry
+    scene = load_scene(args.scene) if args.scene else paper_scene()
+    geometry = scene_geometry(scene, Settings(method=args.method, tension=args.tension))
+    for note in geometry.notes:
+        print(f"glinterp: {note}", file=sys.stderr)
+    options = {} if args.fps is None else {"fps": args.fps}
+    try:
+        paths = export_geometry(args.out, geometry, duration=args.duration, **options)
+    except ImportError as exc:
+        return _fail(str(exc))
+    except glinterp.GlinterpError as exc:
+        return _fail(f"cannot export: {exc}")
+    print(f"glinterp: wrote {', '.join(map(str, paths))}", file=sys.stderr)
+    return 0
 
 
 def _fail(message):

@@ -5,6 +5,7 @@ is built once per change of scene, method, sample count or tension and then
 uploaded with one buffer write per kind of object.
 """
 
+import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
@@ -94,6 +95,8 @@ class Geometry:
         The interpolators with the settings applied (for the moving cube and the fly-through).
     notes : list of str
         Settings an interpolator could not take (e.g. cardinal with 3 keys): it keeps its own.
+    refusals : list of (Interpolator, str)
+        The same, per interpolator: the scene's own object and the library's reason.
     """
 
     key_models: np.ndarray
@@ -105,6 +108,12 @@ class Geometry:
     objects: list
     camera_paths: list
     notes: list
+    refusals: list = dataclasses.field(default_factory=list)
+
+    def refusal(self, interp):
+        """Why ``interp`` (one of :attr:`objects` / :attr:`camera_paths`) does not show
+        the requested method, or None when it does."""
+        return next((reason for refused, reason in self.refusals if refused is interp), None)
 
     def bounds_points(self):
         """Points that must stay in view: every cube's corners, every path vertex, shape (n, 3)."""
@@ -155,9 +164,9 @@ def build_geometry(scene, settings):
     glinterp.GlinterpError
         If a curve cannot be built or sampled (the library's message says why).
     """
-    notes = []
-    objects = [_configured(i, settings, notes) for i in scene.objects]
-    camera_paths = [_configured(i, settings, notes) for i in scene.camera_paths]
+    notes, refusals = [], []
+    objects = [_configured(i, settings, notes, refusals) for i in scene.objects]
+    camera_paths = [_configured(i, settings, notes, refusals) for i in scene.camera_paths]
     n = settings.samples
     empty = np.zeros((0, 16), dtype=np.float32)
     key_models = [glinterp.to_gl(i.keys, dtype=np.float32) for i in objects]
@@ -174,10 +183,11 @@ def build_geometry(scene, settings):
     return Geometry(key_models=all_keys,
                     sample_models=np.concatenate(sample_models) if sample_models else empty,
                     paths=paths, eye_paths=eye_paths, camera_markers=camera_markers,
-                    cube_size=cube_size, objects=objects, camera_paths=camera_paths, notes=notes)
+                    cube_size=cube_size, objects=objects, camera_paths=camera_paths, notes=notes,
+                    refusals=refusals)
 
 
-def _configured(interp, settings, notes):
+def _configured(interp, settings, notes, refusals):
     """A copy with the method/tension overrides applied.
 
     An interpolator that cannot take the method (cardinal with 3 keys) is noted
@@ -197,6 +207,7 @@ def _configured(interp, settings, notes):
         if "method" not in changes or _takes_method(interp, settings.method):
             raise
         notes.append(f"{interp!r} keeps method {interp.method!r}: {exc}")
+        refusals.append((interp, str(exc)))
         return interp
 
 

@@ -21,22 +21,35 @@ from .targets import ScreenTarget, check_framebuffer_size
 
 __all__ = ["Viewer", "WindowUnavailable", "HELP"]
 
-HELP = """\
+def _method_keys():
+    """Key 1 is glinterp.METHODS[0], and so on: as many number keys as there are methods."""
+    return {str(k + 1): method for k, method in enumerate(glinterp.METHODS[:9])}
+
+
+def _help():
+    methods = " / ".join(glinterp.METHODS[:9])
+    numbers = " ".join(_method_keys())
+    return f"""\
 glinterp viewer keys
   mouse      left drag: orbit   right/middle drag: pan   wheel: zoom
-  1 2 3 4    method natural / cardinal / bezier / geodesic   (M: next method)
+  {numbers:<10} method {methods}   (M: next method)
   + -        more / fewer samples
   [ ]        cardinal tension down / up (by 0.1)
   space      play / pause the moving cube
   C          fly the camera along the scene's camera path (IgluLookAt keys)
   R          reset the view
   S          save a screenshot PNG
+  W          write the shown curves (current method and tension) as keyframe JSON files
   H, F1      this help
-  Esc, Q     quit"""
+  Esc, Q     quit
+The title shows the method drawn (and why, if not the one chosen), the samples, the tension
+and the first curve's acceleration cost (rotation and translation, as Interpolator.cost())."""
 
+
+HELP = _help()
 # The title bar is the viewer's only always-visible text, so it carries the keys too.
-KEYS_SUMMARY = ("keys: 1-4 method, +/- samples, [ ] tension, space play, C fly, "
-                "R reset, S screenshot, H: help")
+KEYS_SUMMARY = (f"keys: 1-{len(_method_keys())} method, +/- samples, [ ] tension, space play, C fly, "
+                "R reset, S screenshot, W save keys, H: help")
 MINIMIZED_WAIT_SECONDS = 0.25
 
 
@@ -116,8 +129,17 @@ class Viewer:
         return width / height if width > 0 and height > 0 else 4 / 3
 
     def title(self):
-        """The app's status and the keys, as the window title shows them."""
-        return f"{self.app.status()} - {KEYS_SUMMARY}"
+        """The app's status, the live scene's state and the keys, as the window title shows them."""
+        return f"{self.app.status()}{self._scene_state()} - {KEYS_SUMMARY}"
+
+    def _scene_state(self):
+        if self.watcher is None:
+            return ""
+        if self.watcher.loading:
+            return " - loading the scene..."
+        if self.watcher.problem:
+            return f" - last edit not shown: {self.watcher.problem[:160]}"
+        return ""
 
     def _update_title(self):
         title = self.title()
@@ -133,12 +155,14 @@ class Viewer:
         if action not in (glfw.PRESS, glfw.REPEAT):
             return
         pressed = action == glfw.PRESS
-        methods = {glfw.KEY_1: 0, glfw.KEY_2: 1, glfw.KEY_3: 2, glfw.KEY_4: 3,
-                   glfw.KEY_KP_1: 0, glfw.KEY_KP_2: 1, glfw.KEY_KP_3: 2, glfw.KEY_KP_4: 3}
+        methods = {}
+        for number, method in _method_keys().items():
+            methods[getattr(glfw, f"KEY_{number}")] = methods[getattr(glfw, f"KEY_KP_{number}")] = method
         if key in methods:
-            app.change(method=glinterp.METHODS[methods[key]])
+            app.change(method=methods[key])
         elif key == glfw.KEY_M:
-            index = glinterp.METHODS.index(app.method) if app.method in glinterp.METHODS else -1
+            requested = app.requested_method
+            index = glinterp.METHODS.index(requested) if requested in glinterp.METHODS else -1
             app.change(method=glinterp.METHODS[(index + 1) % len(glinterp.METHODS)])
         elif key in (glfw.KEY_EQUAL, glfw.KEY_KP_ADD):
             app.change(samples=next_sample_count(app.settings.samples, +1))
@@ -160,11 +184,21 @@ class Viewer:
                 print("glinterp: the window is minimized: no screenshot", file=self.stream)
             else:
                 print(f"glinterp: saved {self.save_screenshot()}", file=self.stream)
+        elif key == glfw.KEY_W and pressed:
+            self._save_keyframes()
         elif key in (glfw.KEY_H, glfw.KEY_F1) and pressed:
             print(HELP, file=self.stream)
         elif key in (glfw.KEY_ESCAPE, glfw.KEY_Q):
             glfw.set_window_should_close(window, True)
         self._update_title()
+
+    def _save_keyframes(self):
+        try:
+            paths = self.app.save_keyframes(self.screenshot_dir)
+        except glinterp.GlinterpError as exc:
+            print(f"glinterp: cannot save the keyframes: {exc}", file=self.stream)
+            return
+        print(f"glinterp: saved {', '.join(map(str, paths))}", file=self.stream)
 
     def on_mouse_button(self, window, button, action, mods):
         """glfw mouse-button callback: a press starts a drag, a release ends it."""
@@ -187,10 +221,12 @@ class Viewer:
         else:
             self.app.camera.pan(dx, dy, self._glfw.get_window_size(window)[1])
         self.app.flying = False
+        self.app.camera_moved = True
 
     def on_scroll(self, window, dx, dy):
         """glfw scroll callback: zoom."""
         self.app.camera.zoom(dy)
+        self.app.camera_moved = True
 
     def on_framebuffer_size(self, window, width, height):
         """glfw framebuffer-size callback: the picture follows; 0 x 0 (minimized) skips drawing."""
