@@ -14,6 +14,7 @@ viewer takes it off the thread for the window's lifetime and restores it.
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 import textwrap
@@ -74,6 +75,14 @@ class Driver:
 
     def frames(self, count):
         return self.viewer.run(max_frames=self.viewer.frames + count)
+
+    def frames_while_loading(self):
+        """Frames until the scene script started by the next frame has run (on its own thread)."""
+        self.frames(1)
+        deadline = time.monotonic() + 60
+        while self.viewer.watcher.loading and time.monotonic() < deadline:
+            time.sleep(0.01)
+            self.frames(1)
 
     def title(self):
         glfw = self.glfw
@@ -143,12 +152,12 @@ class Driver:
         self.scene_path.write_text(SCENE.format(moved=True))
         os.utime(self.scene_path, (time.time() + 5, time.time() + 5))
         time.sleep(0.06)
-        self.frames(1)
+        self.frames_while_loading()
         reloaded = len(self.app.scene.objects[0].keys)
         self.scene_path.write_text("raise RuntimeError('broken edit')\n")
         os.utime(self.scene_path, (time.time() + 10, time.time() + 10))
         time.sleep(0.06)
-        self.frames(1)
+        self.frames_while_loading()
         return dict(reloaded_keys=reloaded, kept_keys=len(self.app.scene.objects[0].keys))
 
     def step_play(self):
@@ -410,6 +419,26 @@ def test_show_rejects_what_is_not_an_interpolator():
     import glinterp
     with pytest.raises(TypeError, match="expected glinterp.Interpolator objects, got str"):
         glinterp.show("paper")
+
+
+def test_every_method_has_a_number_key_in_the_help_the_title_and_the_window(display):
+    import glfw
+    import glinterp
+    from glinterp.viewer.scene import paper_scene
+    from glinterp.viewer.window import HELP, KEYS_SUMMARY
+    numbers = " ".join(str(k + 1) for k in range(len(glinterp.METHODS)))
+    assert re.search(rf"\n  {numbers} +method {' / '.join(glinterp.METHODS)} ", HELP), HELP
+    assert f"keys: 1-{len(glinterp.METHODS)} method" in KEYS_SUMMARY and "W save keys" in KEYS_SUMMARY
+    assert "W          write the shown curves" in HELP
+    viewer = open_viewer(paper_scene(), size=(160, 120), stream=io.StringIO())
+    try:
+        for k, method in enumerate(glinterp.METHODS):
+            viewer.on_key(viewer.window, getattr(glfw, f"KEY_{k + 1}"), 0, glfw.PRESS, 0)
+            assert viewer.app.method == method and f"glinterp - {method} -" in viewer.title()
+        viewer.on_key(viewer.window, glfw.KEY_M, 0, glfw.PRESS, 0)      # M wraps to the first method
+        assert viewer.app.method == glinterp.METHODS[0]
+    finally:
+        viewer.close()
 
 
 if __name__ == "__main__":
