@@ -117,3 +117,26 @@ def test_c_flies_the_closed_orbit_round_to_its_start(xvfb):
         assert red_mask(viewer.screenshot()).sum() + dark_mask(viewer.screenshot()).sum() > 100
     finally:
         viewer.close()
+
+
+def test_a_flight_starts_at_the_first_key_eye_without_its_marker_filling_the_view(egl_ctx):
+    """The eye sits inside its key's camera marker at the start of a flight: markers and
+    eye paths are hidden while flying, so the scene is what is seen."""
+    from glinterp.viewer.targets import Offscreen
+    scene = load_scene(SCENES / "camera_flythrough.py")
+    app = ViewerApp(egl_ctx, scene, Settings(21))
+    target = Offscreen(egl_ctx, (320, 240))
+    try:
+        orbit = app.read(target)
+        assert app.toggle_flight()
+        flying = app.read(target)
+    finally:
+        target.release()
+        app.release()
+    def camera_blue(pixels):    # the markers' and eye paths' blue, lit or in shadow
+        channels = pixels.astype(int)
+        return (channels[..., 2] > channels[..., 0] + 40).mean()
+
+    assert camera_blue(orbit) > 0.001          # the markers are drawn in the orbit view
+    assert camera_blue(flying) == 0.0
+    assert red_mask(flying).sum() > 100

@@ -246,7 +246,7 @@ class ViewerApp:
         view, projection = self.matrices(target.size)
         self.renderer.set_moving(None if self.phase is None else self.geometry.moving_models(self.phase))
         target.use()
-        self.renderer.draw(view, projection, target.size)
+        self.renderer.draw(view, projection, target.size, cameras=not self.flying)
         return True
 
     def read(self, target):

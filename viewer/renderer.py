@@ -176,7 +176,7 @@ class Renderer:
         """The moving cube(s), shape (n, 16) column-major; ``None`` hides them."""
         self._moving.set(np.zeros((0, 16), np.float32) if models is None else models)
 
-    def draw(self, view, projection, size):
+    def draw(self, view, projection, size, *, cameras=True):
         """Clear and draw into the bound framebuffer.
 
         Parameters
@@ -185,6 +185,9 @@ class Renderer:
             Column-vector camera matrices (see :mod:`glinterp.viewer.camera`).
         size : (width, height)
             The framebuffer size in pixels.
+        cameras : bool
+            Draw the camera paths' markers and eye paths; off while flying
+            one, whose eye passes through its own key markers.
         """
         ctx, style = self.ctx, self.style
         ctx.viewport = (0, 0, int(size[0]), int(size[1]))
@@ -202,7 +205,8 @@ class Renderer:
         self._draw_cubes(self._keys, self.cube_size * style.key_scale, style.key_color, style.key_edge)
         self._draw_cubes(self._samples, self.cube_size, style.sample_color, style.sample_edge)
         self._draw_cubes(self._moving, self.cube_size * 1.06, style.moving_color, style.moving_edge)
-        self._draw_cubes(self._markers, self.cube_size * 0.5, style.camera_color, style.moving_edge)
+        if cameras:
+            self._draw_cubes(self._markers, self.cube_size * 0.5, style.camera_color, style.moving_edge)
 
         line = self._line_program
         line["u_view_projection"].write(view_projection)
@@ -210,8 +214,9 @@ class Renderer:
         line["u_width"].value = max(1.5, style.line_width * size[1] / 768)
         line["u_color"].value = style.path_color
         self._paths.draw()
-        line["u_color"].value = style.camera_color
-        self._eye_paths.draw()
+        if cameras:
+            line["u_color"].value = style.camera_color
+            self._eye_paths.draw()
 
     def _draw_cubes(self, cubes, size, color, edge):
         if not cubes.count:
