@@ -267,3 +267,10 @@ def test_scene_errors_for_keyframe_files_name_the_file(tmp_path):
     path.write_text("{")
     with pytest.raises(SceneError, match=r"keyframe file .*bad.json: malformed JSON at line 1"):
         load_scene(path)
+
+
+def test_the_export_modules_examples_run():
+    import doctest
+    import glinterp.viewer.export
+    result = doctest.testmod(glinterp.viewer.export)
+    assert result.attempted > 0 and result.failed == 0

@@ -2,8 +2,8 @@
 in a live glfw window or rendered headless through EGL.
 
 ``show(*interpolators)`` opens the window from a script; ``glinterp view
-[SCENE]`` and ``glinterp render OUT.png`` are the command line
-(:mod:`glinterp.viewer.cli`). Needs the ``viewer`` extra
+[SCENE]``, ``glinterp render OUT.png`` and ``glinterp export
+OUT.glb|OUT.gltf|OUT.json`` are the command line (:mod:`glinterp.viewer.cli`). Needs the ``viewer`` extra
 (``pip install 'glinterp[viewer]'``): without it, each of these raises or
 prints one line naming the extra (:mod:`glinterp.viewer.dependencies`).
 
@@ -12,7 +12,8 @@ the two backends :mod:`~glinterp.viewer.window` and
 :mod:`~glinterp.viewer.headless`), :mod:`~glinterp.viewer.renderer` (the draw
 calls), :mod:`~glinterp.viewer.targets` (framebuffers and readback),
 :mod:`~glinterp.viewer.geometry` (what is drawn, and the settings),
-:mod:`~glinterp.viewer.camera`, :mod:`~glinterp.viewer.scene` (SCENE files).
+:mod:`~glinterp.viewer.camera`, :mod:`~glinterp.viewer.scene` (SCENE files),
+:mod:`~glinterp.viewer.export` (glTF and keyframe files of what is shown).
 """
 
 __all__ = ["show"]

@@ -77,4 +77,5 @@ def export_geometry(out, geometry, *, fps=60, duration=None):
     if suffix == ".json":
         return save_keyframes(interpolators, out)
     from glinterp.gltf import export_gltf
+    out = output_path(out, "OUT")     # the library checks it too, but names it "file"
     return [export_gltf(out, *interpolators, fps=fps, duration=duration, cube_size=geometry.cube_size)]
