@@ -223,3 +223,14 @@ def test_w_writes_the_shown_curves_as_keyframe_files(window, tmp_path):
     loaded = glinterp.keyframes.load(saved)
     assert loaded.method == "natural"
     assert np.array_equal(loaded.keys, viewer.app.scene.objects[0].keys)
+
+
+def test_a_syntax_error_in_a_module_the_scene_imports_names_both_places(tmp_path, monkeypatch):
+    (tmp_path / "helper_with_typo.py").write_text("x = (1,\n")
+    path = tmp_path / "uses.py"
+    path.write_text("import sys\nimport glinterp\nimport helper_with_typo\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    message = str(info.value)
+    assert "helper_with_typo.py, line 1)" in message and message.endswith("(line 3)"), message

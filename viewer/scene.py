@@ -291,16 +291,22 @@ def _where(source):
 
 def _describe(exc, path):
     """``Type: message (line N)``, N the deepest line of the scene file itself."""
-    line = None
-    # str(SyntaxError) already ends in "(file, line N)": take its bare message.
-    message = exc.msg if isinstance(exc, SyntaxError) and exc.msg else exc
-    if isinstance(exc, SyntaxError) and exc.lineno and Path(exc.filename or "").name == path.name:
-        line = exc.lineno
+    line, message = None, exc
+    if isinstance(exc, SyntaxError) and exc.filename and exc.lineno and _same_file(exc.filename, path):
+        # str() would end in "(scene.py, line N)" too: the bare message, and the line once.
+        line, message = exc.lineno, exc.msg
     for frame in traceback.extract_tb(exc.__traceback__):
-        if Path(frame.filename).resolve() == path.resolve():
+        if _same_file(frame.filename, path):
             line = frame.lineno
     text = f"{type(exc).__name__}: {message}"
     return f"{text} (line {line})" if line else text
+
+
+def _same_file(name, path):
+    try:
+        return Path(name).resolve() == path.resolve()
+    except (OSError, ValueError):
+        return False
 
 
 def _optional_count(value, name, source):
