@@ -78,6 +78,9 @@ def test_a_method_changed_in_the_file_wins_over_the_viewers_choice(app, tmp_path
     app.change(method="bezier")
     app.set_scene(scene(tmp_path, scene_text(xs=(0, 1, 2, 5))))   # keys moved, method the same
     assert app.method == "bezier"
+    another = scene_text(xs=(0, 1, 2, 5)) + LINE.replace("line", "other").format(method="natural", xs=(0, 1))
+    app.set_scene(scene(tmp_path, another, "another.py"))        # one more curve of the same method
+    assert app.method == "bezier" and len(app.geometry.objects) == 2
     app.set_scene(scene(tmp_path, scene_text("geodesic", xs=(0, 1, 2, 5)), "geodesic.py"))
     assert app.settings.method is None and app.method == "geodesic"
     assert app.geometry.objects[0].method == "geodesic"

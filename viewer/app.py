@@ -131,8 +131,8 @@ class ViewerApp:
         """Show ``scene`` instead (live reloading).
 
         What the scene file itself changed wins over the viewer's settings: a
-        new ``samples`` value is taken, and a change of its curves' methods or
-        tensions drops the method / tension chosen in the viewer. The camera
+        new ``samples`` value is taken, and a change of the methods (tensions)
+        its curves use drops the method (tension) chosen in the viewer. The camera
         reframes to the new scene unless the user moved it since the last
         framing.
         """
@@ -262,7 +262,8 @@ class ViewerApp:
 
 
 def _curve_settings(scene, name):
-    return tuple(getattr(i, name) for i in (*scene.objects, *scene.camera_paths))
+    """The methods (or tensions) the scene's curves use: adding a curve like the others changes nothing."""
+    return frozenset(getattr(i, name) for i in (*scene.objects, *scene.camera_paths))
 
 
 def _acceleration_cost(geometry):
