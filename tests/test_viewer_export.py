@@ -11,12 +11,14 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import textwrap
 from pathlib import Path
 
 import numpy as np
 import pygltflib
 import pytest
+from PIL import Image
 from scipy.spatial.transform import Rotation
 
 import glinterp
@@ -24,6 +26,7 @@ from glinterp import keyframes
 from glinterp.viewer.cli import main
 from glinterp.viewer.geometry import Settings, build_geometry
 from glinterp.viewer.scene import SceneError, SceneWatcher, load_scene
+from conftest import child_env, red_mask
 
 JS = Path(__file__).parent / "js"
 THREE_KEYS = """
@@ -274,3 +277,14 @@ def test_the_export_modules_examples_run():
     import glinterp.viewer.export
     result = doctest.testmod(glinterp.viewer.export)
     assert result.attempted > 0 and result.failed == 0
+
+
+@pytest.mark.gl
+def test_render_draws_a_keyframe_scene(tmp_path):
+    keys = keyframes.save(glinterp.paper_interpolator("bezier"), tmp_path / "keys.json")
+    out = tmp_path / "keys.png"
+    result = subprocess.run([sys.executable, "-m", "glinterp.viewer", "render", str(out), "--scene", str(keys),
+                             "--size", "320x240"], capture_output=True, text=True, timeout=120, cwd=tmp_path,
+                            env=child_env())
+    assert result.returncode == 0, result.stderr
+    assert red_mask(np.asarray(Image.open(out).convert("RGB"))).sum() > 200
