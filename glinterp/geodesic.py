@@ -2,6 +2,9 @@
 
 import numpy as np
 
+from .curve_derivatives import geodesic_jet
+from .motion import FRAMES
+from .errors import GlinterpError
 from .lie import so3_log
 from .piecewise import Piecewise
 from .sampling import PoseWriter, SE3Curve
@@ -52,6 +55,11 @@ class GeodesicCurve(SE3Curve):
         self._pieces_table = self._segment_table()
         self._pieces = Piecewise(times, self._pieces_table, self._basis)
         self._poses = PoseWriter(self._pieces.into, None)
+        #: The segment bounds (the key times): the velocity jumps there.
+        self.breaks = times
+        # geodesic_jet's layout: rotation rows first, then the translation.
+        self._jet_table = np.ascontiguousarray(np.concatenate([self._pieces_table[:, 3:],
+                                                               self._pieces_table[:, :3]], axis=1))
 
     def _segment_table(self):
         """(S, 12, 4): rows 0..2 the translation, 3..11 the rotation entries."""
@@ -139,3 +147,100 @@ class GeodesicCurve(SE3Curve):
         [0.0, 0.0, -1.0]
         """
         self._poses.write(t, out, gl=gl, inverse=inverse, zeroed=zeroed)
+
+    def derivatives(self, t: np.ndarray, order: int) -> list:
+        """Poses and their first ``order`` time derivatives at ``t``, analytic.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            At a key time, the segment that starts there (the last segment at
+            the end): the velocity jumps at the keys.
+        order : int
+            0 to 3.
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 4, 4)
+            ``[M, M', ...]`` (:func:`glinterp.curve_derivatives.geodesic_jet`);
+            on segment k the body angular velocity is the constant
+            ``log(R_k^T R_{k+1}) / (t_{k+1} - t_k)``.
+
+        Raises
+        ------
+        GlinterpError
+            ``order`` outside 0 .. 3 (TypeError if not an int).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from glinterp import rotation
+        >>> curve = GeodesicCurve(np.array([0.0, 2.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
+        >>> dM = curve.derivatives(np.array([0.0]), 1)[1]
+        >>> round(float(dM[0, 1, 0]), 12)          # pi/2 turned in 2 time units: rate pi/4
+        0.785398163397
+        """
+        return geodesic_jet(self._times, self._angles, self._jet_table, t, order)
+
+    def rates(self, t: np.ndarray, order: int, *, frame: str = "world", inverse: bool = False) -> list:
+        """Angular and linear velocity (and acceleration) in closed form: the fast path.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            At a key time, the segment that starts there (the last one at the end).
+        order : {1, 2}
+        frame : {"world", "body"}
+        inverse : bool
+            The rates of the inverse poses (``interpolate_inverse``).
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 6)
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``. On segment
+            k the body rate ``w = log(R_k^T R_{k+1}) / h_k`` and ``p' = (p_{k+1} -
+            p_k) / h_k`` are constant: ``omega_world = R w``, both accelerations
+            are 0. For the inverse ``[[R^T, -R^T p], [0, 1]]``: ``omega_world =
+            -w``, ``omega_body = -R w``, ``v = w x q - R^T p'`` and ``d2p/dt2 =
+            -w x (w x q) + 2 w x (R^T p')`` with ``q = R^T p``; the angular
+            acceleration is 0 again.
+
+        Raises
+        ------
+        GlinterpError
+            ``order`` not 1 or 2, ``frame`` not "world" or "body".
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from glinterp import rotation
+        >>> curve = GeodesicCurve(np.array([0.0, 2.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
+        >>> curve.rates(np.array([1.0]), 1)[0].round(12).tolist()
+        [[0.0, 0.0, 0.785398163397, 0.0, 0.0, 0.0]]
+        """
+        if isinstance(order, (bool, np.bool_)) or order not in (1, 2):
+            raise GlinterpError(f"order must be 1 or 2 for rates, got {order!r}")
+        if frame not in FRAMES:
+            raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        k = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._angles) - 1)
+        h = (self._times[k + 1] - self._times[k])[:, None]
+        w = self._omegas[k] / h
+        dp = (self._translations[k + 1] - self._translations[k]) / h
+        M = self(t)
+        R = M[:, :3, :3]
+        out = [np.empty((t.size, 6)) for _ in range(order)]
+        if not inverse:
+            out[0][:, :3] = np.einsum("nij,nj->ni", R, w) if frame == "world" else w
+            out[0][:, 3:] = dp
+            if order == 2:
+                out[1][:] = 0.0
+            return out
+        q = np.einsum("nji,nj->ni", R, M[:, :3, 3])              # R^T p
+        u = np.einsum("nji,nj->ni", R, dp)                        # R^T p'
+        out[0][:, :3] = -w if frame == "world" else -np.einsum("nij,nj->ni", R, w)
+        out[0][:, 3:] = np.cross(w, q) - u
+        if order == 2:
+            out[1][:, :3] = 0.0
+            out[1][:, 3:] = -np.cross(w, np.cross(w, q)) + 2.0 * np.cross(w, u)
+        return out
