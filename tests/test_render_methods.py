@@ -140,3 +140,15 @@ def test_a_flight_starts_at_the_first_key_eye_without_its_marker_filling_the_vie
     assert camera_blue(orbit) > 0.001          # the markers are drawn in the orbit view
     assert camera_blue(flying) == 0.0
     assert red_mask(flying).sum() > 100
+
+
+def test_a_single_key_scene_is_one_still_cube(egl_ctx, tmp_path):
+    """A one-key interpolator is a constant curve: every sample sits on the key."""
+    path = tmp_path / "still.py"
+    path.write_text("import glinterp\ni = glinterp.Interpolator()\ni.IglRotated(30, 0, 0, 1)\ni.IPushMatrix()\n")
+    scene = load_scene(path)
+    geometry = build_geometry(scene, Settings(5))
+    key = glinterp.to_gl(scene.objects[0].keys, dtype=np.float32)
+    assert np.array_equal(geometry.sample_models, np.repeat(key, 5, axis=0))
+    pixels, _ = render_scene(egl_ctx, scene, Settings(5), size=(320, 240))
+    assert red_mask(pixels).sum() > 200

@@ -129,7 +129,8 @@ def test_a_failed_render_leaves_an_existing_output_as_it_was(tmp_path, capsys):
     ("notes.txt", "hello", "is neither a Python file nor a keyframe file"),
     ("raises.py", "import glinterp\nx = 1 / 0\n", "raised ZeroDivisionError: division by zero (line 2)"),
     ("empty.py", "import glinterp\n", "defines no glinterp.Interpolator"),
-    ("onekey.py", "import glinterp\ni = glinterp.Interpolator()\ni.IPushMatrix()\n", "needs at least 2 keys"),
+    ("onekey.py", "import glinterp\ni = glinterp.Interpolator('cardinal')\ni.IPushMatrix()\ni.IPushMatrix()\n",
+     "needs at least 4 keys"),
     ("toomany.py", "import glinterp\ni = glinterp.paper_interpolator()\nsamples = 10**9\n",
      "samples must be an integer 2 .. 1,000,000"),
 ])
