@@ -184,7 +184,7 @@ def _baked_track(index, interp, fps, duration):
     except GlinterpError as exc:
         raise GlinterpError(f"interpolators[{index}]: {exc}") from None
     if duration is None:
-        duration = float(_segment_count(interp.times, start, end))
+        duration = float(_segment_count(interp.times, start, end, closed=interp.closed))
     steps = max(1, math.ceil(duration * fps * (1.0 - 1e-12)))
     seconds = np.linspace(0.0, duration, steps + 1)
     t = np.clip(start + (seconds / duration) * (end - start), start, end)
@@ -196,11 +196,12 @@ def _baked_track(index, interp, fps, duration):
     return _Track(index, interp.is_view_path, seconds, poses, key_poses)
 
 
-def _segment_count(knots, start, end):
-    """Key segments inside the domain (cardinal's outer keys lie outside it)."""
+def _segment_count(knots, start, end, *, closed=False):
+    """Key segments inside the domain (cardinal's outer keys lie outside it);
+    a closed loop has one more, from its last key back to the first."""
     slack = 1e-12 * max(1.0, abs(start), abs(end))
     inside = np.count_nonzero((knots >= start - slack) & (knots <= end + slack))
-    return max(inside - 1, 1)
+    return max(inside - 1 + bool(closed), 1)
 
 
 def _default_cube_size(tracks):

@@ -63,6 +63,19 @@ def tumbling_object():
     return glinterp.Interpolator("cardinal", tension=0.2, keys=keys, times=[0.0, 0.5, 2.0, 2.5, 4.0])
 
 
+def closed_ring_and_static_camera():
+    """A closed natural loop of 6 keys on a circle, and a one-key (static) camera."""
+    ring = glinterp.Interpolator("natural", closed=True)
+    for k in range(6):
+        ring.ILoadIdentity()
+        ring.IglRotated(60.0 * k, 0, 0, 1)
+        ring.IglTranslated(5, 0, 0)
+        ring.IPushMatrix()
+    still = glinterp.Interpolator("geodesic")
+    still.look_at((0, -12, 4), (0, 0, 0), (0, 0, 1))
+    return [ring, still]
+
+
 SCENES = {
     "paper.glb": (lambda: [glinterp.paper_interpolator()], {}),
     "paper.gltf": (lambda: [glinterp.paper_interpolator()], {}),
@@ -71,6 +84,7 @@ SCENES = {
     "camera.glb": (lambda: [orbit_camera()], {}),
     "camera.gltf": (lambda: [orbit_camera("geodesic", interpolate_inverse=False)], {"fps": 25}),
     "both.glb": (lambda: [glinterp.paper_interpolator("bezier"), orbit_camera()], {"duration": 2.0}),
+    "loop.glb": (closed_ring_and_static_camera, {}),
 }
 
 
@@ -98,7 +112,8 @@ def sample_seconds(interp, options):
     """The sample times the exporter promises: ceil(duration * fps) + 1, uniform on [0, duration]."""
     start, end = interp.domain
     inside = np.count_nonzero((interp.times >= start - 1e-12) & (interp.times <= end + 1e-12))
-    duration = options.get("duration", float(inside - 1))
+    # A closed loop has one segment more (back to key 0); one key still lasts 1 s.
+    duration = options.get("duration", float(max(inside - 1 + interp.closed, 1)))
     return np.linspace(0.0, duration, math.ceil(duration * options.get("fps", 60)) + 1)
 
 
@@ -304,6 +319,8 @@ def test_default_duration_is_one_second_per_key_segment(exported):
     assert answer["duration"] == pytest.approx(2.0)
     answer, _ = three_poses(exported["paper.gltf"][0], ["glinterp_object_0"], [0.0])
     assert answer["duration"] == pytest.approx(3.0)       # 4 keys, 3 segments
+    answer, _ = three_poses(exported["loop.glb"][0], ["glinterp_object_0"], [0.0])
+    assert answer["duration"] == pytest.approx(6.0)       # a closed loop of 6 keys: 6 segments
 
 
 # ----------------------------------------------------------------------

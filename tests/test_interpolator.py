@@ -231,12 +231,15 @@ class TestBadInput:
         M = glinterp.rotation(33, 1, 2, 3) @ glinterp.translation(1, 2, 3)
         Interpolator().inputdata(M.astype(np.float32))
 
-    @pytest.mark.parametrize("method, needed", [("natural", 2), ("bezier", 2), ("geodesic", 2), ("cardinal", 4)])
-    def test_too_few_keys(self, method, needed):
-        interp = keyed(method, count=needed - 1)
-        with pytest.raises(GlinterpError, match=f"method '{method}' needs at least {needed} keys.*got {needed - 1}"):
+    # One key is a constant curve for every method (tests/test_single_key.py), so only
+    # cardinal, which needs 4, can have too few keys once it has one.
+    @pytest.mark.parametrize("method, needed, count", [("cardinal", 4, 3), ("cardinal", 4, 2)])
+    def test_too_few_keys(self, method, needed, count):
+        interp = keyed(method, count=count)
+        with pytest.raises(GlinterpError, match=f"method '{method}' needs at least {needed} keys.*got {count}"):
             interp.sample(3)
-        interp.inputdata(glinterp.translation(9, 9, 9))
+        for _ in range(needed - count):
+            interp.inputdata(glinterp.translation(9, 9, 9))
         assert interp.sample(3).shape == (3, 4, 4)
 
     def test_no_keys(self):
