@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job: set up a fresh machine (tests/setup.sh), then show the paper's
-# example. With a display, the live viewer opens (keys 1-4 switch method; H for
-# help). Headless, the paper's figures and the geodesic curve are rendered
-# through EGL to out/*.png and the interpolated placements are printed.
+# example. With a display, the live viewer opens (keys 1-5 switch method; H for
+# help). Headless, the paper's figure for every method is rendered through EGL
+# to out/*.png, with the speed and acceleration plot out/motion.png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tests/setup.sh
@@ -11,7 +11,9 @@ if [ -n "${DISPLAY:-}" ] || [ -n "${WAYLAND_DISPLAY:-}" ]; then
     exec .venv/bin/glinterp view "$@"
 fi
 mkdir -p out
-for method in natural cardinal bezier geodesic; do
+methods=$(.venv/bin/python -c "import glinterp; print(' '.join(glinterp.METHODS))")
+for method in $methods; do
     .venv/bin/glinterp render "out/$method.png" --method "$method"
 done
-echo "demo: no display, so the figures were rendered headless to out/{natural,cardinal,bezier,geodesic}.png"
+.venv/bin/glinterp plot out/motion.png --quantity both
+echo "demo: no display, so the figures were rendered headless to out/{${methods// /,}}.png and out/motion.png"
