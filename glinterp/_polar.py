@@ -33,18 +33,18 @@ Stopping criterion (free, and rigorous in exact arithmetic): after any Newton
 step every singular value is ``>= 1`` (``(x + 1/x) / 2 >= 1``), so with
 ``e = max_i (s_i - 1) = ||X_k - Q||_2`` we get ``det X_k - 1 = prod(s_i) - 1 >=
 e``. The determinant is computed anyway for the inverse, so at step ``k >= 1``
-``det X_k - 1 <= _TAU`` proves ``||X_k - Q||_2 <= _TAU`` and the next step
-``||X_{k+1} - Q||_2 <= e^2 / 2 <= _TAU^2 / 2 = 5e-17``: below rounding, so
-the result is as accurate as the SVD's (~1e-15). ``_TAU = 1e-6`` would save
+``det X_k - 1 <= TAU`` proves ``||X_k - Q||_2 <= TAU`` and the next step
+``||X_{k+1} - Q||_2 <= e^2 / 2 <= TAU^2 / 2 = 5e-17``: below rounding, so
+the result is as accurate as the SVD's (~1e-15). ``TAU = 1e-6`` would save
 a step on a few chunks but leaves up to ~1e-12 of non-orthogonality; 1e-8
 costs ~4% on the paper's curves and gives orthogonality to ~1e-15.
 A chunk stops after the step at which every matrix passed; a matrix that has
-not passed after ``_MAX_STEPS`` steps is reported as not converged.
+not passed after ``MAX_STEPS`` steps is reported as not converged.
 
 Excluded up front, and left to the caller's exact SVD path: ``det M <= 0``
 (the closest rotation is then not the polar factor: it needs the determinant
 fix), ``det M`` outside [1e-150, 1e150] (scales beyond ~1e+-50), and
-ill-conditioned ``M``: accepted only if ``||M||_F^3 / det M <= _COND_MAX``,
+ill-conditioned ``M``: accepted only if ``||M||_F^3 / det M <= COND_MAX``,
 which bounds ``cond_2(M) = s_1 / s_3 <= ||M||_F s_1 s_2 / det M <=
 ||M||_F^3 / det M``. This screen matters twice: the determinant that the
 stopping test reads is only accurate to ~eps * ||X||_F^3 / det X, so on a
@@ -53,7 +53,7 @@ with ``cond <= 1e6`` its relative error stays below ~1e-7 on every iterate
 and is ~1e-15 near convergence. And it keeps every accepted matrix far from
 the ``1e-8`` rank tolerance of the ProjectionWarning, so no matrix accepted
 here ever needs one. Accepted matrices that have not passed the stopping
-test after ``_MAX_STEPS = 8`` cofactor evaluations are rejected too: measured
+test after ``MAX_STEPS = 8`` cofactor evaluations are rejected too: measured
 on random matrices, every one with ``cond <= 1e3`` converges (6-8
 evaluations), some with ``cond ~ 1e4`` and more beyond do not and go to the
 SVD. That is correct, only slower, and spline samples of rotations are far
@@ -65,21 +65,22 @@ import threading
 
 import numpy as np
 
-__all__ = ["rotation_factor_soa", "scratch", "CHUNK"]
+__all__ = ["rotation_factor_soa", "scratch", "CHUNK", "TAU", "SCALED_STEPS", "MAX_STEPS", "DET_MIN",
+           "DET_MAX", "COND_MAX"]
 
 #: Matrices per chunk: the working set (~2.4 MB with the curve rows) stays in
 #: L2/L3, and numpy's per-call overhead is small next to the work per call.
 CHUNK = 1 << 13
 
-_TAU = 1e-8
-_SCALED_STEPS = 2
-_MAX_STEPS = 8
+TAU = 1e-8
+SCALED_STEPS = 2
+MAX_STEPS = 8
 # det M must lie well inside the float range, so that ||cof M||_F^2 (~det^(4/3)
 # for a well-conditioned M) and cof / det neither overflow nor underflow:
 # matrices of scale beyond ~1e+-50 go to the SVD.
-_DET_MIN = 1e-150
-_DET_MAX = 1e150
-_COND_MAX = 1e6
+DET_MIN = 1e-150
+DET_MAX = 1e150
+COND_MAX = 1e6
 
 
 _SCRATCH = threading.local()
@@ -146,13 +147,13 @@ def rotation_factor_soa(E, work=None):
     _scaled_step(Y, cof, det, np.sqrt(np.sqrt(cof_squares / squares) / det))
     fill_periodic(E)
     c = 2.0
-    for step in range(1, _MAX_STEPS):
+    for step in range(1, MAX_STEPS):
         det = _cofactors_and_det(E, cof, tmp)
         # det(X_k) - 1 >= ||X_k - Q||_2, with det(X_k) = det(Y_k) / c^3.
-        last = det.max() / c ** 3 - 1.0 <= _TAU or step == _MAX_STEPS - 1
+        last = det.max() / c ** 3 - 1.0 <= TAU or step == MAX_STEPS - 1
         if last:
-            ok &= det / c ** 3 - 1.0 <= _TAU
-        if step < _SCALED_STEPS and not last:
+            ok &= det / c ** 3 - 1.0 <= TAU
+        if step < SCALED_STEPS and not last:
             _scaled_step(Y, cof, det)
             c = 2.0
         else:
@@ -190,7 +191,7 @@ def _screen(E, cof, tmp):
         det = _cofactors_and_det(E, cof, tmp)
         squares = np.einsum("ijm,ijm->m", E[:3], E[:3])
         frobenius_cubed = squares * np.sqrt(squares)
-        ok = (det > _DET_MIN) & (det < _DET_MAX) & (frobenius_cubed <= _COND_MAX * det)
+        ok = (det > DET_MIN) & (det < DET_MAX) & (frobenius_cubed <= COND_MAX * det)
     return ok, det, squares
 
 

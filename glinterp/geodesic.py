@@ -4,7 +4,7 @@ import numpy as np
 
 from .lie import so3_log
 from .piecewise import Piecewise
-from .sampling import PoseWriter, SE3Curve
+from .sampling import KERNEL_GEODESIC, PoseWriter, SE3Curve
 
 __all__ = ["GeodesicCurve"]
 
@@ -51,7 +51,9 @@ class GeodesicCurve(SE3Curve):
         self._angles = np.linalg.norm(self._omegas, axis=-1)
         self._pieces_table = self._segment_table()
         self._pieces = Piecewise(times, self._pieces_table, self._basis)
-        self._poses = PoseWriter(self._pieces.into, None)
+        kernel = (KERNEL_GEODESIC, np.ascontiguousarray(times, dtype=np.float64), self._pieces_table,
+                  np.ascontiguousarray(self._angles))
+        self._poses = PoseWriter(self._pieces.into, None, kernel=kernel)
 
     def _segment_table(self):
         """(S, 12, 4): rows 0..2 the translation, 3..11 the rotation entries."""

@@ -10,6 +10,7 @@ from .errors import GlinterpError
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
 from .lie import inverse
+from .parallel import as_workers, write_parallel
 from .projection import project_se3
 from .sampling import CHUNK, SE3Curve
 from .splines import BezierCurve, CardinalCurve, NaturalCurve
@@ -434,7 +435,7 @@ class Interpolator:
         project = as_flag(project, "project")
         self._append(_rigid_key(M, "M", project), time, from_look_at=False)
 
-    def getGLInterpolation(self, n: int, *, dtype: DTypeLike = np.float64) -> np.ndarray:
+    def getGLInterpolation(self, n: int, *, dtype: DTypeLike = np.float64, workers: int = 1) -> np.ndarray:
         """``n`` samples in OpenGL's column-major order.
 
         Parameters
@@ -443,6 +444,9 @@ class Interpolator:
             Number of samples, at ``t = linspace(t_start, t_end, n)``.
         dtype : {numpy.float64, numpy.float32}
             float32 for GPU upload (rounded once from the float64 result).
+        workers : int
+            Threads evaluating the samples (-1: all cores); the result is the
+            same whatever the number.
 
         Returns
         -------
@@ -453,10 +457,10 @@ class Interpolator:
         Raises
         ------
         TypeError
-            ``n`` not an integer, ``dtype`` not a dtype.
+            ``n`` or ``workers`` not an integer, ``dtype`` not a dtype.
         GlinterpError
-            ``n < 1``, another dtype than float32/float64, too few keys, or
-            a curve that overflows float64.
+            ``n < 1``, ``workers`` 0 or below -1, another dtype than
+            float32/float64, too few keys, or a curve that overflows float64.
 
         Examples
         --------
@@ -467,9 +471,10 @@ class Interpolator:
         """
         n = _sample_count(n)
         dtype = _float_dtype(dtype)
+        workers = as_workers(workers)
         curve = self._build()
         out = np.zeros((n, 16), dtype=dtype)
-        curve.write(np.linspace(*curve.domain, n), out, gl=True, zeroed=True)
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, gl=True, zeroed=True)
         return out
 
     # ------------------------------------------------------------------
@@ -553,13 +558,16 @@ class Interpolator:
         """
         return len(self._keys)
 
-    def __call__(self, t: ArrayLike) -> np.ndarray:
+    def __call__(self, t: ArrayLike, *, workers: int = 1) -> np.ndarray:
         """The interpolated transform at ``t``.
 
         Parameters
         ----------
         t : float or array_like
-            Inside :attr:`domain`.
+            Inside :attr:`domain`, sorted or not.
+        workers : int
+            Threads evaluating the samples (-1: all cores); the result is the
+            same whatever the number.
 
         Returns
         -------
@@ -568,9 +576,10 @@ class Interpolator:
         Raises
         ------
         TypeError
-            ``t`` not numeric.
+            ``t`` not numeric, ``workers`` not an integer.
         GlinterpError
-            ``t`` non-finite or outside :attr:`domain`; too few keys.
+            ``t`` non-finite or outside :attr:`domain`; too few keys;
+            ``workers`` 0 or below -1.
 
         Examples
         --------
@@ -578,18 +587,24 @@ class Interpolator:
         >>> paper_interpolator()(0.0)[:3, 3].tolist()
         [4.0, 0.0, 5.5]
         """
+        workers = as_workers(workers)
         curve = self._build()
         t_array = as_float_array(t, "t")
         t_flat = _check_in_domain(t_array.reshape(-1), curve.domain)
-        return curve(t_flat).reshape(t_array.shape + (4, 4))
+        out = np.empty((t_flat.size, 4, 4))
+        write_parallel(curve, np.ascontiguousarray(t_flat, dtype=np.float64), out, workers)
+        return out.reshape(t_array.shape + (4, 4))
 
-    def sample(self, n: int) -> np.ndarray:
+    def sample(self, n: int, *, workers: int = 1) -> np.ndarray:
         """``n`` transforms at ``t = linspace(t_start, t_end, n)``.
 
         Parameters
         ----------
         n : int
             At least 1.
+        workers : int
+            Threads evaluating the samples (-1: all cores); the result is the
+            same whatever the number.
 
         Returns
         -------
@@ -598,9 +613,10 @@ class Interpolator:
         Raises
         ------
         TypeError
-            ``n`` not an integer.
+            ``n`` or ``workers`` not an integer.
         GlinterpError
-            ``n < 1``, too few keys, or a curve that overflows float64.
+            ``n < 1``, ``workers`` 0 or below -1, too few keys, or a curve
+            that overflows float64.
 
         Examples
         --------
@@ -609,9 +625,10 @@ class Interpolator:
         (11, 4, 4)
         """
         n = _sample_count(n)
+        workers = as_workers(workers)
         curve = self._build()
         out = np.zeros((n, 4, 4))
-        curve.write(np.linspace(*curve.domain, n), out, zeroed=True)
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, zeroed=True)
         return out
 
     def positions(self, n: int) -> np.ndarray:

@@ -25,9 +25,15 @@ import numpy as np
 
 from ._polar import CHUNK, rotation_factor_soa, scratch
 from . import lie
+from .backend import backend
 from .errors import GlinterpError
 
-__all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows", "newton_rotations"]
+__all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows", "newton_rotations",
+           "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER"]
+
+#: Curve kinds of the compiled kernels (:mod:`glinterp.kernels`): a piecewise
+#: cubic (``PPoly`` coefficients), the piecewise geodesic, a Bezier curve.
+KERNEL_CUBIC, KERNEL_GEODESIC, KERNEL_BEZIER = 0, 1, 2
 
 #: Rows a curve evaluates per sample: translation (0..2), rotation row-major (3..11).
 ROWS = 12
@@ -199,6 +205,12 @@ def newton_rotations(M: np.ndarray, out: np.ndarray) -> np.ndarray:
     >>> bool(np.allclose(out[0], np.eye(3)))
     True
     """
+    if backend() == "numba":
+        from . import kernels
+        rejected = np.zeros(len(M), dtype=bool)
+        kernels.polar_batch(M.reshape(-1, 9), out.reshape(-1, 9), rejected)
+        return np.flatnonzero(rejected)
+
     def fill(start, stop, V):
         V[_ROTATION:].reshape(3, 3, stop - start)[...] = M[start:stop].transpose(1, 2, 0)
 
@@ -221,6 +233,10 @@ class PoseWriter:
         ``exact(t)`` -> (m, 4, 4), the reference evaluation and SVD
         projection, for the samples the Newton iteration does not accept.
         None: the rows are already a rigid transform (no projection).
+    kernel : tuple, optional
+        ``(kind, breaks, table, extra)``: the same curve described for the
+        compiled kernels of :mod:`glinterp.kernels` (the ``"numba"`` backend,
+        :mod:`glinterp.backend`); without it the numpy path always runs.
 
     Notes
     -----
@@ -248,9 +264,10 @@ class PoseWriter:
     CHUNK = CHUNK
 
     def __init__(self, rows_into: Callable[[np.ndarray, np.ndarray], None],
-                 exact: Callable[[np.ndarray], np.ndarray] | None):
+                 exact: Callable[[np.ndarray], np.ndarray] | None, *, kernel: tuple | None = None):
         self._rows_into = rows_into
         self._exact = exact
+        self._kernel = kernel
 
     def write(self, t: np.ndarray, out: np.ndarray, *, gl: bool = False, inverse: bool = False,
               zeroed: bool = False) -> None:
@@ -292,6 +309,39 @@ class PoseWriter:
         """
         n = t.size
         flat = out.reshape(n, 16)
+        if self._kernel is not None and backend() == "numba":
+            bad = self._write_compiled(t, flat, gl, inverse)
+        else:
+            bad = self._write_numpy(t, flat, gl, inverse, zeroed)
+        if bad.size:
+            poses = self._exact(t[bad])
+            if inverse:
+                poses = lie.inverse(poses, check=False)
+            _check_translations(poses[:, :3, 3].T, t[bad])
+            flat[bad] = (np.swapaxes(poses, -1, -2) if gl else poses).reshape(-1, 16)
+
+    def _write_compiled(self, t, flat, gl, inverse):
+        """The fused kernel; returns the samples to recompute by the exact path."""
+        from . import kernels
+        kind, breaks, table, extra = self._kernel
+        rejected = np.zeros(t.size, dtype=bool)
+        first_bad = kernels.write_poses(t, kind, breaks, table, extra, flat, gl, inverse,
+                                        self._exact is not None, rejected)
+        if first_bad >= 0:
+            _check_translations(np.full((3, 1), np.inf), t[first_bad:first_bad + 1])
+        return np.flatnonzero(rejected)
+
+    def _write_numpy(self, t, flat, gl, inverse, zeroed):
+        """The chunked numpy path; returns the samples to recompute by the exact path.
+
+        Unsorted ``t`` is sorted once (one chunk of output then comes from a
+        few segments, one BLAS product each) and each chunk scattered back.
+        """
+        n = t.size
+        order = None
+        if n > 1 and not np.all(t[1:] >= t[:-1]):
+            order = np.argsort(t, kind="stable")
+            t = t[order]
         rotation_columns, translation_columns, constant_columns = _placement(gl, inverse)
 
         def fill(start, stop, V):
@@ -301,22 +351,20 @@ class PoseWriter:
             if inverse:
                 _invert_translation(V, scale)
             _check_translations(V[_TRANSLATION:_TRANSLATION + 3], t[start:stop])
-            chunk_out = flat[start:stop]
+            chunk_out = flat[start:stop] if order is None else chunk_buffer[:stop - start]
             for row, column in rotation_columns:
                 np.multiply(V[row], scale, out=chunk_out[:, column])
             for row, column in translation_columns:
                 chunk_out[:, column] = V[row]
             for column, value in constant_columns:
-                if value or not zeroed:
+                if value or not zeroed or order is not None:
                     chunk_out[:, column] = value
+            if order is not None:
+                flat[order[start:stop]] = chunk_out
 
+        chunk_buffer = None if order is None else np.empty((min(n, CHUNK), 16), dtype=flat.dtype)
         bad = _chunks(n, fill, emit, project=self._exact is not None)
-        if bad.size:
-            poses = self._exact(t[bad])
-            if inverse:
-                poses = lie.inverse(poses, check=False)
-            _check_translations(poses[:, :3, 3].T, t[bad])
-            flat[bad] = (np.swapaxes(poses, -1, -2) if gl else poses).reshape(-1, 16)
+        return bad if order is None else order[bad]
 
 
 

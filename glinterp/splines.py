@@ -18,7 +18,7 @@ from scipy.special import gammaln, xlog1py, xlogy
 
 from .piecewise import Piecewise, cubic_basis
 from .projection import project_se3
-from .sampling import PoseWriter, ambient_rows
+from .sampling import KERNEL_BEZIER, KERNEL_CUBIC, PoseWriter, ambient_rows
 
 __all__ = ["CubicCurve", "NaturalCurve", "CardinalCurve", "BezierCurve"]
 
@@ -123,7 +123,8 @@ class CubicCurve:
         # PPoly: c[i, s, e] multiplies (t - x[s])^(3 - i) on segment s.
         table = np.ascontiguousarray(np.transpose(ambient_rows(spline.c, W), (1, 2, 0)))
         pieces = Piecewise(spline.x, table, cubic_basis(spline.x))
-        return PoseWriter(pieces.into, _exact_projection(self, W))
+        kernel = (KERNEL_CUBIC, np.ascontiguousarray(spline.x, dtype=np.float64), table, np.zeros(1))
+        return PoseWriter(pieces.into, _exact_projection(self, W), kernel=kernel)
 
 
 class NaturalCurve(CubicCurve):
@@ -331,7 +332,9 @@ class BezierCurve:
 
         def rows_into(t, out):
             np.matmul(rows_t, self._weights(t), out=out)
-        return PoseWriter(rows_into, _exact_projection(self, W))
+        factors = self._log_binom if self._binom is None else self._binom.ravel()
+        kernel = (KERNEL_BEZIER, np.array(self.domain), rows_t[None], np.ascontiguousarray(factors))
+        return PoseWriter(rows_into, _exact_projection(self, W), kernel=kernel)
 
 
 def _exact_projection(curve, W):

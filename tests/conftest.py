@@ -143,3 +143,53 @@ def wheel(source_copy, tmp_path_factory):
     run_checked([sys.executable, "-m", "build", "--wheel", "--outdir", str(out), str(source_copy)])
     (built,) = out.glob("glinterp-*.whl")
     return built
+
+
+# ----------------------------------------------------------------------
+# Evaluation backends (glinterp.backend): every test of the evaluation
+# modules below runs once per available backend, numba included whenever it
+# is installed (never skipped then: GLINTERP_REQUIRE_NUMBA=1, set by CI with
+# the fast extra, makes a missing numba an error instead of a numpy-only run).
+# test_pinned_results pins the numpy path's floats bit for bit, so it runs
+# under numpy only; tests/test_backends.py compares the two backends.
+
+def available_backends():
+    """The backends this environment can run: numba (if installed) and numpy."""
+    from glinterp.backend import numba_available
+    if os.environ.get("GLINTERP_REQUIRE_NUMBA") == "1" and not numba_available():
+        raise pytest.UsageError("GLINTERP_REQUIRE_NUMBA=1 but numba is not installed "
+                                "(pip install 'glinterp[fast]')")
+    return ["numba", "numpy"] if numba_available() else ["numpy"]
+
+
+BACKEND_MODULES = {
+    "test_sampling_matches_scipy", "test_fast_projection", "test_projection", "test_interpolator",
+    "test_methods", "test_properties", "test_paper_example", "test_bad_input", "test_gl_dropin",
+}
+NUMPY_ONLY_MODULES = {"test_pinned_results"}
+
+
+def pytest_generate_tests(metafunc):
+    name = metafunc.module.__name__.rpartition(".")[2]
+    if "evaluation_backend" not in metafunc.fixturenames:
+        return
+    if name in BACKEND_MODULES:
+        metafunc.parametrize("evaluation_backend", available_backends(), indirect=True)
+    elif name in NUMPY_ONLY_MODULES:
+        metafunc.parametrize("evaluation_backend", ["numpy"], indirect=True)
+
+
+@pytest.fixture(autouse=True)
+def evaluation_backend(request):
+    """The backend this test runs under (switched for the test, restored after);
+    tests outside the evaluation modules run under the default backend."""
+    from glinterp.backend import backend, use_backend
+    name = getattr(request, "param", None)
+    if name is None:
+        yield backend()
+        return
+    use_backend(name)
+    try:
+        yield name
+    finally:
+        use_backend(None)

@@ -1,0 +1,297 @@
+"""Compiled kernels of the ``fast`` extra (numba): evaluate, project and write in one loop.
+
+Imported lazily, on the first evaluation under the ``"numba"`` backend
+(:mod:`glinterp.backend`), never by ``import glinterp``. Compiled with
+``cache=True``: the first call of an install compiles (see the README for the
+time), later processes load the cached machine code.
+
+Each kernel is a plain loop over the samples: find the segment, evaluate the
+12 rows of the curve (translation, then the rotation block row-major, as in
+:mod:`glinterp.sampling`), project the rotation block by the scaled Newton
+polar iteration of :mod:`glinterp._polar` (the same screening, scaling plan,
+stopping rule and step limit, applied per matrix instead of per chunk), and
+write the pose in the caller's layout. A sample the iteration does not accept
+is flagged; the caller computes it by the exact SVD path, as the numpy path
+does, so both backends agree to ~1e-12 (determinant fix, SVD fallback and
+ProjectionWarning included). Every kernel releases the GIL (``nogil``), so
+:mod:`glinterp.parallel` runs them on several threads.
+
+Curve kinds (``kind``): 0 a piecewise cubic (scipy ``PPoly`` coefficients,
+basis ``[dt^3, dt^2, dt, 1]``), 1 the piecewise geodesic (basis ``[1,
+sin(u theta), 1 - cos(u theta), u]``), 2 a Bezier curve (Bernstein weights of
+degree K-1, clamped to the domain).
+"""
+
+import numpy as np
+from numba import njit
+
+from . import _polar
+from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
+
+__all__ = ["write_poses", "polar_batch"]
+
+# The numpy path's constants, so that the two backends cannot drift apart.
+_TAU = _polar.TAU
+_SCALED_STEPS = _polar.SCALED_STEPS
+_MAX_STEPS = _polar.MAX_STEPS
+_DET_MIN = _polar.DET_MIN
+_DET_MAX = _polar.DET_MAX
+_COND_MAX = _polar.COND_MAX
+_BEZIER_DIRECT_MAX = 64
+# Samples per block: the block's rows, cofactors and scalars (~30 KB) stay in L1/L2.
+_BLOCK = 128
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _cofactors(X, o, C, det, m):
+    """``C`` <- the cofactor matrices of the block ``X[o:o + 9]`` (row ``o + 3 i + j``
+    holds entry (i, j) of every matrix), ``det`` <- their determinants, for the first ``m``."""
+    for j in range(m):
+        C[0, j] = X[o + 4, j] * X[o + 8, j] - X[o + 5, j] * X[o + 7, j]
+        C[1, j] = X[o + 5, j] * X[o + 6, j] - X[o + 3, j] * X[o + 8, j]
+        C[2, j] = X[o + 3, j] * X[o + 7, j] - X[o + 4, j] * X[o + 6, j]
+        C[3, j] = X[o + 7, j] * X[o + 2, j] - X[o + 8, j] * X[o + 1, j]
+        C[4, j] = X[o + 8, j] * X[o + 0, j] - X[o + 6, j] * X[o + 2, j]
+        C[5, j] = X[o + 6, j] * X[o + 1, j] - X[o + 7, j] * X[o + 0, j]
+        C[6, j] = X[o + 1, j] * X[o + 5, j] - X[o + 2, j] * X[o + 4, j]
+        C[7, j] = X[o + 2, j] * X[o + 3, j] - X[o + 0, j] * X[o + 5, j]
+        C[8, j] = X[o + 0, j] * X[o + 4, j] - X[o + 1, j] * X[o + 3, j]
+        det[j] = X[o + 0, j] * C[0, j] + X[o + 1, j] * C[1, j] + X[o + 2, j] * C[2, j]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _newton_step(X, o, C, g, det, a, b, m):
+    """``X <- (g X + cof(X) / (g det X)) / 2`` for the first ``m`` matrices of the block
+    (``a``, ``b`` scratch; the loops run along the block so that they vectorise)."""
+    for j in range(m):
+        if g[j] == 0.0:      # this matrix has stopped: X <- 1 X + 0 C, unchanged
+            a[j] = 1.0
+            b[j] = 0.0
+        else:
+            a[j] = 0.5 * g[j]
+            b[j] = 0.5 / (g[j] * det[j])
+    for e in range(9):
+        for j in range(m):
+            X[o + e, j] = a[j] * X[o + e, j] + b[j] * C[e, j]
+
+
+@njit(cache=True, nogil=True)
+def _polar_block(X, o, C, work, ok, m):
+    """Replace the block's matrices ``X[o:o + 9]`` (9, B) by their rotation factors; ``ok[j]`` False
+    where not accepted (that matrix is garbage). ``C`` (9, B), ``work`` (6, B) are scratch.
+
+    Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``):
+    Frobenius scaling at step 0, determinant scaling at step 1, none later;
+    each matrix stops after the step at which its ``det X - 1 <= TAU`` (see
+    :mod:`glinterp._polar`; the numpy path stops per chunk, when all have
+    passed: the extra steps change a converged matrix by rounding only). Per
+    matrix, so that a sample's result does not depend on its neighbours:
+    sorted or not, whatever the number of workers, it is the same.
+    """
+    det, g, a, b, squares, done = work[0], work[1], work[2], work[3], work[4], work[5]
+    _cofactors(X, o, C, det, m)
+    for j in range(m):
+        squares[j] = 0.0
+        g[j] = 0.0
+    for e in range(9):
+        for j in range(m):
+            squares[j] += X[o + e, j] * X[o + e, j]
+            g[j] += C[e, j] * C[e, j]          # ||cof||_F^2, for the Frobenius scaling
+    for j in range(m):
+        ok[j] = det[j] > _DET_MIN and det[j] < _DET_MAX and \
+            squares[j] * np.sqrt(squares[j]) <= _COND_MAX * det[j]
+    for j in range(m):
+        if not ok[j]:           # iterate harmlessly on the identity
+            for e in range(9):
+                X[o + e, j] = 1.0 if e % 4 == 0 else 0.0
+                C[e, j] = X[o + e, j]
+            det[j] = 1.0
+            g[j] = 3.0
+            squares[j] = 3.0
+    for j in range(m):
+        g[j] = np.sqrt(np.sqrt(g[j] / squares[j]) / det[j])
+    _newton_step(X, o, C, g, det, a, b, m)
+    for j in range(m):
+        done[j] = False
+    for step in range(1, _MAX_STEPS):
+        _cofactors(X, o, C, det, m)
+        remaining = 0
+        for j in range(m):
+            if done[j]:
+                g[j] = 0.0      # marks "no step" for _newton_step
+                continue
+            last = det[j] - 1.0 <= _TAU or step == _MAX_STEPS - 1
+            if last:
+                ok[j] = ok[j] and det[j] - 1.0 <= _TAU
+                done[j] = True
+            else:
+                remaining += 1
+            g[j] = 1.0 / np.cbrt(det[j]) if step < _SCALED_STEPS and not last else 1.0
+        _newton_step(X, o, C, g, det, a, b, m)
+        if remaining == 0:
+            return
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _segment(breaks, value, hint):
+    """Segment ``k`` with ``breaks[k] <= value < breaks[k + 1]``, clipped to the ends
+    (as ``searchsorted(side="right") - 1``); ``hint`` is tried first (sorted input)."""
+    last = breaks.size - 2
+    if breaks[hint] <= value and (hint == last or value < breaks[hint + 1]):
+        return hint
+    lo, hi = 0, breaks.size
+    while lo < hi:                 # first index with breaks[index] > value
+        mid = (lo + hi) // 2
+        if breaks[mid] <= value:
+            lo = mid + 1
+        else:
+            hi = mid
+    return min(max(lo - 1, 0), last)
+
+
+@njit(cache=True, nogil=True)
+def _bezier_weights(s, extra, w):
+    """Bernstein weights of degree ``w.size - 1`` at ``s`` into ``w``; ``extra`` holds the
+    binomial coefficients, or their logarithms beyond 64 control points."""
+    count = w.size
+    n = count - 1
+    if count > _BEZIER_DIRECT_MAX:
+        log_s = np.log(s)
+        log_r = np.log1p(-s)
+        for j in range(count):
+            value = extra[j]
+            if j > 0:
+                value += j * log_s
+            if n - j > 0:
+                value += (n - j) * log_r
+            w[j] = np.exp(value)
+        return
+    r = 1.0 - s
+    power = 1.0
+    for j in range(count):
+        w[j] = power
+        power *= s
+    power = 1.0
+    for j in range(count - 1, -1, -1):
+        w[j] *= power * extra[j]
+        power *= r
+
+
+@njit(cache=True, nogil=True)
+def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
+    """The 12 evaluated rows ``V`` (12, B) of the curve at ``t[start:start + m]``."""
+    if kind == CUBIC:
+        for j in range(m):
+            k = segments[j]
+            dt = t[start + j] - breaks[k]
+            dt2 = dt * dt
+            dt3 = dt2 * dt
+            for r in range(12):
+                V[r, j] = table[k, r, 0] * dt3 + table[k, r, 1] * dt2 + table[k, r, 2] * dt + table[k, r, 3]
+    elif kind == GEODESIC:
+        for j in range(m):
+            k = segments[j]
+            u = (t[start + j] - breaks[k]) / (breaks[k + 1] - breaks[k])
+            phi = u * extra[k]
+            sine = np.sin(phi)
+            half = np.sin(0.5 * phi)
+            versine = 2.0 * half * half         # 1 - cos(phi), no cancellation
+            for r in range(12):
+                V[r, j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
+                    + table[k, r, 3] * u
+    else:
+        for j in range(m):
+            s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])
+            _bezier_weights(min(max(s, 0.0), 1.0), extra, weights)
+            for r in range(12):
+                total = 0.0
+                for i in range(weights.size):
+                    total += table[0, r, i] * weights[i]
+                V[r, j] = total
+
+
+@njit(cache=True, nogil=True)
+def _store(V, m, out, start, gl, inverse):
+    """Write the block's poses ``[[R, p], [0, 1]]`` (``V``: p, then R row-major), or
+    their inverses, into rows ``start:start + m`` of ``out`` (n, 16): math
+    convention, or column-major when ``gl``."""
+    for j in range(m):
+        i = start + j
+        for a in range(3):
+            for b in range(3):
+                value = V[3 + 3 * b + a, j] if inverse else V[3 + 3 * a + b, j]
+                out[i, 4 * b + a if gl else 4 * a + b] = value
+            if inverse:      # -R^T p: entry a is -sum_b R[b, a] p[b]
+                p = -(V[3 + a, j] * V[0, j] + V[6 + a, j] * V[1, j] + V[9 + a, j] * V[2, j])
+            else:
+                p = V[a, j]
+            out[i, 12 + a if gl else 4 * a + 3] = p
+        for b in range(3):
+            out[i, 4 * b + 3 if gl else 12 + b] = 0.0
+        out[i, 15] = 1.0
+
+
+@njit(cache=True, nogil=True)
+def _first_not_finite(V, m, ok, inverse):
+    """Index in the block of the first pose whose translation is not finite, or -1
+    (for ``inverse`` also ``-R^T p``, on the accepted samples)."""
+    for j in range(m):
+        for a in range(3):
+            value = V[a, j]
+            if inverse and ok[j]:
+                value = V[3 + a, j] * V[0, j] + V[6 + a, j] * V[1, j] + V[9 + a, j] * V[2, j]
+            if not np.isfinite(value):
+                return j
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, rejected):
+    """Evaluate, project (if ``project``) and write the poses at ``t`` (n,) into ``out`` (n, 16).
+
+    ``rejected[i]`` is set to True where the Newton iteration did not accept
+    the sample (its row is garbage; the caller recomputes it exactly).
+    Returns the index of the first sample whose translation is not finite, or -1.
+    """
+    V = np.empty((12, _BLOCK))
+    C = np.empty((9, _BLOCK))
+    work = np.empty((6, _BLOCK))
+    ok = np.ones(_BLOCK, dtype=np.bool_)
+    segments = np.zeros(_BLOCK, dtype=np.int64)
+    weights = np.empty(table.shape[2] if kind == BEZIER else 1)
+    k = 0
+    for start in range(0, t.size, _BLOCK):
+        m = min(_BLOCK, t.size - start)
+        if kind != BEZIER:
+            for j in range(m):
+                k = _segment(breaks, t[start + j], k)
+                segments[j] = k
+        _rows(kind, t, start, m, segments, breaks, table, extra, weights, V)
+        if project:
+            _polar_block(V, 3, C, work, ok, m)
+            for j in range(m):
+                rejected[start + j] = not ok[j]
+        bad = _first_not_finite(V, m, ok, inverse)
+        if bad >= 0:
+            return start + bad
+        _store(V, m, out, start, gl, inverse)
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def polar_batch(M, out, rejected):
+    """Rotation factors of ``M`` (n, 9) into ``out`` (n, 9); ``rejected`` as in :func:`write_poses`."""
+    X = np.empty((9, _BLOCK))
+    C = np.empty((9, _BLOCK))
+    work = np.empty((6, _BLOCK))
+    ok = np.empty(_BLOCK, dtype=np.bool_)
+    for start in range(0, M.shape[0], _BLOCK):
+        m = min(_BLOCK, M.shape[0] - start)
+        for j in range(m):
+            for e in range(9):
+                X[e, j] = M[start + j, e]
+        _polar_block(X, 0, C, work, ok, m)
+        for j in range(m):
+            rejected[start + j] = not ok[j]
+            for e in range(9):
+                out[start + j, e] = X[e, j]

@@ -1,0 +1,149 @@
+"""``workers=``: evaluate a curve's samples on several threads (as ``scipy.fft`` does).
+
+The samples are cut into one contiguous piece per worker and each piece is
+written by the curve's own ``write`` into its slice of the output, so the
+result is the same, bit for bit, whatever the number of workers: every sample
+is computed by the same code from the same inputs (the Newton iteration of
+the numpy path stops per chunk, so its pieces start on chunk boundaries). The
+threads run truly in parallel because numpy's ufuncs and BLAS release the GIL,
+and so do the compiled kernels (``nogil``).
+"""
+
+import numbers
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .errors import GlinterpError
+from .sampling import CHUNK
+
+__all__ = ["as_workers", "cpu_count", "write_parallel"]
+
+# Below this many samples per worker a thread costs more than it saves.
+_MIN_PER_WORKER = 4096
+
+
+def cpu_count() -> int:
+    """The cores this process may run on (its affinity mask, else ``os.cpu_count()``).
+
+    Returns
+    -------
+    int
+        At least 1.
+
+    Raises
+    ------
+    OSError
+        Never in practice (falls back to ``os.cpu_count()``).
+
+    Examples
+    --------
+    >>> cpu_count() >= 1
+    True
+    """
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def as_workers(value, name: str = "workers") -> int:
+    """Validate ``workers``: a positive integer, or -1 for every core.
+
+    Parameters
+    ----------
+    value : int
+        Number of threads; -1 means :func:`cpu_count`.
+    name : str
+        The argument's name, for the messages.
+
+    Returns
+    -------
+    int
+        The number of threads, at least 1.
+
+    Raises
+    ------
+    TypeError
+        ``value`` is not an integer (bool included).
+    GlinterpError
+        ``value`` is 0 or negative other than -1.
+
+    Examples
+    --------
+    >>> as_workers(2), as_workers(-1) == cpu_count()
+    (2, True)
+    >>> as_workers(0)
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: workers must be a positive integer or -1 (all cores), got 0
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer (a positive count, or -1 for all cores), "
+                        f"got {type(value).__name__}")
+    value = int(value)
+    if value == -1:
+        return cpu_count()
+    if value < 1:
+        raise GlinterpError(f"{name} must be a positive integer or -1 (all cores), got {value}")
+    return value
+
+
+def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags) -> None:
+    """``curve.write(t, out, **flags)``, cut into pieces written on ``workers`` threads.
+
+    Parameters
+    ----------
+    curve : SE3Curve
+        Any curve of the protocol (``write(t, out, *, gl, inverse, zeroed)``).
+    t : ndarray, shape (n,), float64
+    out : ndarray, shape (n, 4, 4) or (n, 16)
+    workers : int
+        Validated thread count (:func:`as_workers`).
+    **flags
+        Passed to ``curve.write``.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    GlinterpError
+        Whatever ``curve.write`` raises (the first piece's error).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.geodesic import GeodesicCurve
+    >>> curve = GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4)] * 2))
+    >>> out = np.empty((10000, 4, 4))
+    >>> write_parallel(curve, np.linspace(0.0, 1.0, 10000), out, 2)
+    >>> bool(np.array_equal(out[-1], np.eye(4)))
+    True
+    """
+    n = t.size
+    pieces = min(workers, max(n // _MIN_PER_WORKER, 1))
+    if pieces <= 1:
+        curve.write(t, out, **flags)
+        return
+    if not np.all(t[1:] >= t[:-1]):
+        # Sort once, as one worker's writer does, so that the pieces hold the same chunks.
+        order = np.argsort(t, kind="stable")
+        flags["zeroed"] = False
+        sorted_out = np.empty_like(out)
+        write_parallel(curve, t[order], sorted_out, workers, **flags)
+        out[order] = sorted_out
+        return
+    chunks = -(-n // CHUNK)
+    bounds = [min(n, CHUNK * (chunks * p // pieces)) for p in range(pieces + 1)]
+
+    def piece(p):
+        lo, hi = bounds[p], bounds[p + 1]
+        if hi > lo:
+            curve.write(t[lo:hi], out[lo:hi], **flags)
+
+    with ThreadPoolExecutor(max_workers=pieces) as pool:
+        for future in [pool.submit(piece, p) for p in range(pieces)]:
+            future.result()
