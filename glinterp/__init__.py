@@ -14,6 +14,8 @@ Modules, one concept each:
 - :mod:`glinterp.geodesic`: the piecewise SE(3) geodesic
 - :mod:`glinterp.piecewise`: segment look-up shared by every curve
 - :mod:`glinterp.sampling`: the fast chunked writer (evaluate, project, lay out)
+- :mod:`glinterp.backends`: ``backend()``, the numba kernels (:mod:`glinterp.kernels`,
+  the ``fast`` extra) or the numpy path; :mod:`glinterp.parallel`: ``workers=``
 - :mod:`glinterp.glmatrix`: OpenGL/GLU matrices, column-major conversion
 - :mod:`glinterp.interpolator`: the :class:`Interpolator`
 - :mod:`glinterp.paper`: the paper's example keyframes
@@ -22,6 +24,7 @@ Modules, one concept each:
 - :mod:`glinterp.errors`: :class:`GlinterpError`, :class:`ProjectionWarning`
 """
 
+from .backends import backend
 from .errors import GlinterpError, ProjectionWarning
 from .glmatrix import from_gl, look_at, rotation, to_gl, translation
 from .interpolator import METHODS, Interpolator
@@ -38,6 +41,7 @@ __all__ = [
     "translation", "rotation", "look_at", "to_gl", "from_gl",
     "PAPER_KEYS", "PAPER_MATRICES", "paper_interpolator",
     "GlinterpError", "ProjectionWarning",
+    "backend",
     "show",
 ]
 

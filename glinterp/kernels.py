@@ -1,7 +1,7 @@
 """Compiled kernels of the ``fast`` extra (numba): evaluate, project and write in one loop.
 
 Imported lazily, on the first evaluation under the ``"numba"`` backend
-(:mod:`glinterp.backend`), never by ``import glinterp``. Compiled with
+(:mod:`glinterp.backends`), never by ``import glinterp``. Compiled with
 ``cache=True``: the first call of an install compiles (see the README for the
 time), later processes load the cached machine code.
 
@@ -23,7 +23,12 @@ degree K-1, clamped to the domain).
 """
 
 import numpy as np
-from numba import njit
+
+try:
+    from numba import njit
+except ImportError:        # the module stays importable (and its doctests run) without the
+    def njit(*args, **options):   # extra; backends.backend() never selects it then
+        return args[0] if args and callable(args[0]) else (lambda function: function)
 
 from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC

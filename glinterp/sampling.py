@@ -25,7 +25,7 @@ import numpy as np
 
 from ._polar import CHUNK, rotation_factor_soa, scratch
 from . import lie
-from .backend import backend
+from .backends import backend
 from .errors import GlinterpError
 
 __all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows", "newton_rotations",
@@ -236,7 +236,7 @@ class PoseWriter:
     kernel : tuple, optional
         ``(kind, breaks, table, extra)``: the same curve described for the
         compiled kernels of :mod:`glinterp.kernels` (the ``"numba"`` backend,
-        :mod:`glinterp.backend`); without it the numpy path always runs.
+        :mod:`glinterp.backends`); without it the numpy path always runs.
 
     Notes
     -----

@@ -13,8 +13,6 @@ sample, like scipy's ``PPoly``.
 """
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, CubicSpline
-from scipy.special import gammaln, xlog1py, xlogy
 
 from .piecewise import Piecewise, cubic_basis
 from .projection import project_se3
@@ -150,6 +148,7 @@ class NaturalCurve(CubicCurve):
     """
 
     def __init__(self, times: np.ndarray, values: np.ndarray):
+        from scipy.interpolate import CubicSpline      # here: scipy.interpolate takes ~0.3 s to import
         super().__init__(CubicSpline(times, values, axis=0, bc_type="natural"), (times[0], times[-1]))
 
 
@@ -179,6 +178,7 @@ class CardinalCurve(CubicCurve):
     """
 
     def __init__(self, times: np.ndarray, values: np.ndarray, tension: float):
+        from scipy.interpolate import CubicHermiteSpline      # here: see NaturalCurve
         slopes = (1.0 - tension) * (values[2:] - values[:-2]) / (times[2:] - times[:-2])[:, None]
         super().__init__(CubicHermiteSpline(times[1:-1], values[1:-1], slopes, axis=0),
                          (times[1], times[-2]))
@@ -218,6 +218,7 @@ class BezierCurve:
     _DIRECT_MAX = 64
 
     def __init__(self, times: np.ndarray, values: np.ndarray):
+        from scipy.special import gammaln      # here: see NaturalCurve
         self._values = values
         n = len(values) - 1
         j = np.arange(n + 1, dtype=np.float64)
@@ -265,6 +266,7 @@ class BezierCurve:
         s = np.clip((t - t0) / (t1 - t0), 0.0, 1.0)
         count = len(self._j)
         if count > self._DIRECT_MAX:
+            from scipy.special import xlog1py, xlogy
             log_w = self._log_binom[:, None] + xlogy(self._j[:, None], s) \
                 + xlog1py(self._n_minus_j[:, None], -s)
             return np.exp(log_w, out=log_w)

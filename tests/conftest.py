@@ -155,7 +155,7 @@ def wheel(source_copy, tmp_path_factory):
 
 def available_backends():
     """The backends this environment can run: numba (if installed) and numpy."""
-    from glinterp.backend import numba_available
+    from glinterp.backends import numba_available
     if os.environ.get("GLINTERP_REQUIRE_NUMBA") == "1" and not numba_available():
         raise pytest.UsageError("GLINTERP_REQUIRE_NUMBA=1 but numba is not installed "
                                 "(pip install 'glinterp[fast]')")
@@ -183,7 +183,7 @@ def pytest_generate_tests(metafunc):
 def evaluation_backend(request):
     """The backend this test runs under (switched for the test, restored after);
     tests outside the evaluation modules run under the default backend."""
-    from glinterp.backend import backend, use_backend
+    from glinterp.backends import backend, use_backend
     name = getattr(request, "param", None)
     if name is None:
         yield backend()

@@ -21,10 +21,11 @@ Any other value is a :class:`~glinterp.GlinterpError` naming the variable.
 
 import importlib.util
 import os
+import sys
 
 from .errors import GlinterpError
 
-__all__ = ["backend", "BACKENDS", "use_backend"]
+__all__ = ["backend", "BACKENDS", "use_backend", "numba_available"]
 
 #: The backends, in order of preference.
 BACKENDS = ("numba", "numpy")
@@ -82,9 +83,8 @@ def use_backend(name: str | None) -> str:
 
     Examples
     --------
-    >>> from glinterp.backend import use_backend
-    >>> previous = use_backend("numpy")
-    >>> previous
+    >>> from glinterp.backends import use_backend
+    >>> use_backend("numpy")
     'numpy'
     >>> use_backend(None) in ("numba", "numpy")
     True
@@ -114,6 +114,8 @@ def numba_available() -> bool:
     >>> isinstance(numba_available(), bool)
     True
     """
+    if "numba" in sys.modules:          # None there means "blocked" (import fails)
+        return sys.modules["numba"] is not None
     return importlib.util.find_spec("numba") is not None
 
 

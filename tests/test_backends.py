@@ -1,0 +1,261 @@
+"""The numba and numpy backends agree, workers= changes nothing, and the choice is explained.
+
+The numba kernels (glinterp/kernels.py) and the numpy path (glinterp/sampling.py,
+glinterp/_polar.py) are two implementations of the same evaluation; the other
+evaluation test modules run under both against independent references (scipy
+splines, numpy SVD: see tests/conftest.py). Here they are compared with each
+other on the hard cases, to 1e-12: reflections (det < 0), nearly singular and
+ill-conditioned ambient matrices, extreme scales, unsorted and repeated t,
+many keys, every layout. Both paths hand the matrices their Newton iteration
+does not accept to the same SVD, so the determinant fix and the warning agree.
+"""
+
+import os
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import glinterp
+from glinterp.backends import numba_available, use_backend
+from _reference import random_rigid, random_spd, svd_project_so3
+from conftest import available_backends, child_env
+
+BACKENDS = available_backends()
+TOL = 1e-12
+W_ILL = np.diag([1.0, 1e-3, 1e3])
+
+
+def under(backend, function, *args, **kwargs):
+    """``function(*args, **kwargs)`` evaluated under ``backend`` (restored after)."""
+    use_backend(backend)
+    try:
+        return function(*args, **kwargs)
+    finally:
+        use_backend(None)
+
+
+def both(function, *args, **kwargs):
+    """The results of every available backend, numpy first."""
+    return [under(name, function, *args, **kwargs) for name in ("numpy", *[b for b in BACKENDS if b != "numpy"])]
+
+
+def assert_backends_agree(function, *args, tol=TOL, **kwargs):
+    results = both(function, *args, **kwargs)
+    for result in results[1:]:
+        assert result.dtype == results[0].dtype and result.shape == results[0].shape
+        np.testing.assert_allclose(result, results[0], rtol=0, atol=tol)
+    assert np.isfinite(results[0]).all()
+    return results[0]
+
+
+def test_numba_runs_whenever_it_is_installed():
+    # CI installs the fast extra: the numba parametrisation must then exist (no silent numpy-only run).
+    assert ("numba" in BACKENDS) == numba_available()
+    if numba_available():
+        assert under("numba", glinterp.backend) == "numba"
+
+
+def random_interpolator(method, count=9, seed=3, **options):
+    rng = np.random.default_rng(seed)
+    times = np.cumsum(rng.uniform(0.2, 2.0, count))
+    return glinterp.Interpolator(method, keys=random_rigid(rng, count, spread=3.0), times=times, **options)
+
+
+LAYOUTS = {
+    "sample": lambda it: it.sample(2000),
+    "gl64": lambda it: it.getGLInterpolation(2000),
+    "gl32": lambda it: it.getGLInterpolation(2000, dtype=np.float32),
+    "unsorted": lambda it: it(np.random.default_rng(1).uniform(*it.domain, 3000)),
+    "repeated": lambda it: it(np.repeat(np.linspace(*it.domain, 7), 50)[::-1]),
+    "scalar": lambda it: it(0.5 * sum(it.domain)),
+}
+
+
+@pytest.mark.parametrize("layout", LAYOUTS)
+@pytest.mark.parametrize("method", glinterp.METHODS)
+@pytest.mark.parametrize("options", [{}, {"interpolate_inverse": True}, {"W": W_ILL, "tension": 0.4}],
+                         ids=["plain", "inverse", "illW"])
+def test_backends_agree_on_every_layout(method, layout, options):
+    interp = random_interpolator(method, **options)
+    # float32 is rounded once from float64 results that agree to 1e-15: at most one float32 ulp apart.
+    assert_backends_agree(LAYOUTS[layout], interp, tol=1e-6 if layout == "gl32" else TOL)
+
+
+@pytest.mark.parametrize("method", ["natural", "geodesic", "bezier"])
+def test_backends_agree_with_many_keys(method):
+    interp = random_interpolator(method, count=2000 if method != "bezier" else 300, seed=5)
+    assert_backends_agree(lambda it: it.sample(20000), interp)
+    assert_backends_agree(lambda it: it(np.random.default_rng(2).uniform(*it.domain, 5000)), interp)
+
+
+@pytest.mark.parametrize("scale", [1e-150, 1e-60, 1e60, 1e150])
+def test_backends_agree_at_extreme_translation_scales(scale):
+    keys = random_rigid(np.random.default_rng(4), 6, spread=1.0)
+    keys[:, :3, 3] *= scale
+    interp = glinterp.Interpolator("natural", keys=keys)
+    out = assert_backends_agree(lambda it: it.sample(500) / np.array([1, 1, 1, scale]), interp)
+    assert np.isfinite(out).all()
+
+
+def test_backends_agree_where_the_ambient_curve_reflects():
+    # Keys 180 degrees apart about different axes: the natural curve's ambient samples pass
+    # through det <= 0 and near-singular matrices, which both paths hand to the SVD.
+    keys = np.stack([np.eye(4), glinterp.rotation(180, 0, 0, 1), glinterp.rotation(180, 1, 0, 0),
+                     glinterp.rotation(180, 0, 1, 0), np.eye(4)])
+    interp = glinterp.Interpolator("natural", keys=keys)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", glinterp.ProjectionWarning)
+        t = np.linspace(*interp.domain, 4001)
+        out = assert_backends_agree(lambda it: it(t), interp)
+    np.testing.assert_allclose(np.linalg.det(out[:, :3, :3]), 1.0, atol=1e-12)
+
+
+def hard_matrices(rng):
+    """Ambient 3x3 matrices of every difficulty, with their kind."""
+    R = Rotation.random(400, random_state=7).as_matrix()
+    cases = {
+        "rotations": R,
+        "scaled": R * rng.uniform(0.5, 2.0, (400, 1, 1)),
+        "reflections": -R * rng.uniform(0.5, 2.0, (400, 1, 1)),           # det < 0
+        "ill": R @ np.diag([1.0, 1e-3, 1e-5]) @ R[::-1],                  # cond 1e5 (rejected by the screen)
+        "moderate": R @ np.diag([1.0, 0.1, 0.01]) @ R[::-1],              # cond 100, accepted
+        "near_singular": R @ np.diag([1.0, 0.5, 1e-13]),
+        "tiny": R * 1e-150,
+        "huge": R * 1e150,
+        "random": rng.normal(size=(400, 3, 3)),
+    }
+    return np.concatenate(list(cases.values())), cases
+
+
+def test_projection_agrees_between_backends_and_with_the_svd():
+    rng = np.random.default_rng(11)
+    A, cases = hard_matrices(rng)
+    for W in (None, random_spd(rng, condition=1e3)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", glinterp.ProjectionWarning)
+            R = assert_backends_agree(glinterp.project_so3, A, W)
+            reference = svd_project_so3(A, W)
+        good = np.ones(len(A), dtype=bool)
+        # Rank-deficient inputs have no unique closest rotation: only a valid one is required there.
+        offset = 0
+        for name, block in cases.items():
+            if name == "near_singular":
+                good[offset:offset + len(block)] = False
+            offset += len(block)
+        np.testing.assert_allclose(R[good], reference[good], atol=1e-12)
+        np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+
+
+def test_projection_warning_under_both_backends():
+    A = np.repeat(np.diag([1.0, 0.0, 0.0])[None], 200, axis=0)   # rank 1: not unique
+    for backend in BACKENDS:
+        with pytest.warns(glinterp.ProjectionWarning, match="rank-deficient"):
+            under(backend, glinterp.project_so3, A)
+
+
+def test_project_se3_agrees_on_large_batches():
+    rng = np.random.default_rng(12)
+    A = np.concatenate([random_rigid(rng, 300), random_rigid(rng, 300) * 1.7])
+    A[:, 3] = 0.0
+    assert_backends_agree(glinterp.project_se3, A, np.diag([1.0, 2.0, 3.0]))
+
+
+# ----------------------------------------------------------------------
+# workers=
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("method", glinterp.METHODS)
+def test_results_are_identical_whatever_the_workers(backend, method):
+    interp = random_interpolator(method, count=12)
+    t = np.random.default_rng(9).uniform(*interp.domain, 30000)
+    calls = [lambda w: interp.sample(50001, workers=w),
+             lambda w: interp.getGLInterpolation(40000, dtype=np.float32, workers=w),
+             lambda w: interp(t, workers=w),
+             lambda w: interp(np.sort(t), workers=w)]
+    for call in calls:
+        first = under(backend, call, 1)
+        for workers in (2, 3, -1):
+            assert np.array_equal(under(backend, call, workers), first), workers
+
+
+@pytest.mark.parametrize("value, error, match", [
+    (0, glinterp.GlinterpError, r"workers must be a positive integer or -1 \(all cores\), got 0"),
+    (-2, glinterp.GlinterpError, r"workers must be a positive integer or -1 \(all cores\), got -2"),
+    (1.5, TypeError, "workers must be an integer .*got float"),
+    ("2", TypeError, "workers must be an integer .*got str"),
+    (True, TypeError, "workers must be an integer .*got bool"),
+    (None, TypeError, "workers must be an integer .*got NoneType"),
+])
+def test_bad_workers(value, error, match):
+    interp = glinterp.paper_interpolator()
+    for call in (lambda: interp.sample(10, workers=value), lambda: interp(0.5, workers=value),
+                 lambda: interp.getGLInterpolation(10, workers=value)):
+        with pytest.raises(error, match=match):
+            call()
+
+
+def test_workers_accepts_numpy_integers():
+    interp = glinterp.paper_interpolator()
+    assert np.array_equal(interp.sample(10, workers=np.int64(2)), interp.sample(10))
+
+
+# ----------------------------------------------------------------------
+# Choosing the backend, and the import boundary.
+
+def run_child(code, **env):
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=child_env(**env), timeout=300)
+
+
+def test_environment_variable_chooses_numpy():
+    out = run_child("import glinterp; glinterp.paper_interpolator().sample(3); print(glinterp.backend())",
+                    GLINTERP_BACKEND="numpy")
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "numpy"
+
+
+def test_default_backend_is_numba_when_installed():
+    out = run_child("import glinterp; print(glinterp.backend())", GLINTERP_BACKEND=None)
+    assert out.stdout.strip() == ("numba" if numba_available() else "numpy"), out.stderr
+
+
+def test_unknown_backend_is_a_clear_error():
+    out = run_child("import glinterp; glinterp.paper_interpolator().sample(3)", GLINTERP_BACKEND="cuda")
+    assert out.returncode != 0
+    assert "GLINTERP_BACKEND='cuda' is not a backend" in out.stderr
+    assert "glinterp[fast]" in out.stderr and "GlinterpError" in out.stderr
+
+
+def test_numba_asked_without_numba_names_the_extra():
+    code = ("import sys; sys.modules['numba'] = None\n"     # numba not importable
+            "import glinterp; glinterp.paper_interpolator().sample(3)")
+    out = run_child(code, GLINTERP_BACKEND="numba")
+    assert out.returncode != 0
+    assert "GLINTERP_BACKEND=numba but numba is not installed: pip install 'glinterp[fast]'" in out.stderr
+    # Without numba and without the variable, the numpy path runs.
+    out = run_child("import sys; sys.modules['numba'] = None\nimport glinterp\n"
+                    "glinterp.paper_interpolator().sample(3); print(glinterp.backend())", GLINTERP_BACKEND=None)
+    assert out.stdout.strip() == "numpy", out.stderr
+
+
+def test_use_backend_checks_its_argument():
+    with pytest.raises(TypeError, match="backend name must be a string or None, got int"):
+        use_backend(3)
+    with pytest.raises(glinterp.GlinterpError, match="backend name='gpu' is not a backend"):
+        use_backend("gpu")
+
+
+def test_import_glinterp_does_not_import_numba_and_is_fast():
+    code = ("import time, sys; start = time.perf_counter(); import glinterp; "
+            "elapsed = time.perf_counter() - start; "
+            "print(any(m.split('.')[0] in ('numba', 'llvmlite') for m in sys.modules), elapsed)")
+    runs = [run_child(code) for _ in range(3)]
+    for out in runs:
+        assert out.returncode == 0, out.stderr
+        assert out.stdout.split()[0] == "False"
+    # The best of three: the machine may be busy, the import itself must stay below 0.3 s.
+    assert min(float(out.stdout.split()[1]) for out in runs) < 0.3
