@@ -19,7 +19,11 @@ ProjectionWarning included). Every kernel releases the GIL (``nogil``), so
 Curve kinds (``kind``): 0 a piecewise cubic (scipy ``PPoly`` coefficients,
 basis ``[dt^3, dt^2, dt, 1]``), 1 the piecewise geodesic (basis ``[1,
 sin(u theta), 1 - cos(u theta), u]``), 2 a Bezier curve (Bernstein weights of
-degree K-1, clamped to the domain).
+degree K-1, clamped to the domain), 3 a rotation-vector curve (the minimum
+acceleration method: ``R_k exp(hat(r(dt)))`` with ``r`` a quintic without
+constant term and a cubic translation; ``table[k, :, 0]`` holds ``R_k`` (9),
+the coefficients of ``dt^1..dt^5`` of ``r`` (3 x 5) and of ``dt^0..dt^3`` of
+``p`` (3 x 4), as :mod:`glinterp.min_acceleration` lays them out).
 """
 
 import numpy as np
@@ -32,6 +36,7 @@ except ImportError:        # the module stays importable (and its doctests run) 
 
 from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
+from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
 __all__ = ["write_poses", "polar_batch"]
 
@@ -182,6 +187,48 @@ def _bezier_weights(s, extra, w):
         power *= r
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _rotation_vector_pose(table, k, dt, V, j):
+    """Column ``j`` of ``V``: ``p(dt)``, then ``R_k exp(hat(r(dt)))`` row-major (see module notes).
+
+    ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = |r|^2``,
+    ``A = sin(theta) / theta`` and ``B = (sin(theta / 2) / (theta / 2))^2 / 2``
+    (no cancellation; exact at ``theta = 0``).
+    """
+    r = np.empty(3)
+    for a in range(3):
+        value = table[k, 9 + 5 * a + 4, 0]
+        for q in range(3, -1, -1):
+            value = value * dt + table[k, 9 + 5 * a + q, 0]
+        r[a] = value * dt
+        position = table[k, 24 + 4 * a + 3, 0]
+        for q in range(2, -1, -1):
+            position = position * dt + table[k, 24 + 4 * a + q, 0]
+        V[a, j] = position
+    s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    theta = np.sqrt(s)
+    if theta == 0.0:
+        A = 1.0
+        half = 1.0
+    else:
+        A = np.sin(theta) / theta
+        half = np.sin(0.5 * theta) / (0.5 * theta)
+    B = 0.5 * half * half
+    diagonal = 1.0 - B * s
+    E = np.empty(9)
+    E[0] = diagonal + B * r[0] * r[0]
+    E[4] = diagonal + B * r[1] * r[1]
+    E[8] = diagonal + B * r[2] * r[2]
+    xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
+    E[1], E[3] = xy - A * r[2], xy + A * r[2]
+    E[2], E[6] = xz + A * r[1], xz - A * r[1]
+    E[5], E[7] = yz - A * r[0], yz + A * r[0]
+    for a in range(3):
+        for b in range(3):
+            V[3 + 3 * a + b, j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
+                + table[k, 3 * a + 2, 0] * E[6 + b]
+
+
 @njit(cache=True, nogil=True)
 def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
     """The 12 evaluated rows ``V`` (12, B) of the curve at ``t[start:start + m]``."""
@@ -204,6 +251,11 @@ def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
             for r in range(12):
                 V[r, j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
                     + table[k, r, 3] * u
+    elif kind == ROTATION_VECTOR:
+        for j in range(m):
+            k = segments[j]
+            dt = t[start + j] - breaks[k]
+            _rotation_vector_pose(table, k, dt, V, j)
     else:
         for j in range(m):
             s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])

@@ -71,6 +71,7 @@ from ._checks import as_float_array
 from .errors import GlinterpError, ProjectionWarning
 from .lie import so3_exp, so3_log
 from .projection import project_so3
+from .sampling import KERNEL_ROTATION_VECTOR, write_compiled
 
 __all__ = ["MinAccelerationCurve", "STARTS"]
 
@@ -183,6 +184,9 @@ class MinAccelerationCurve:
         self._nodes = nodes
         self._translation = CubicSpline(times, keys[:, :3, 3], axis=0, bc_type="natural")
         self._table = self._evaluation_table(nodes)
+        # The same table for the compiled kernel (glinterp/kernels.py): (P, 36, 1).
+        self._kernel = (KERNEL_ROTATION_VECTOR, np.ascontiguousarray(self.breaks, dtype=np.float64),
+                        np.ascontiguousarray(self._table.T[:, :, None]), np.zeros(1))
 
     # ------------------------------------------------------------------
     # Build
@@ -278,6 +282,8 @@ class MinAccelerationCurve:
         """
         t = np.asarray(t, dtype=np.float64).reshape(-1)
         flat = out.reshape(t.size, 16)
+        if write_compiled(self._kernel, t, flat, gl=gl, inverse=inverse):
+            return
         rot_cols, trans_cols, constants = _placement(gl, inverse)
         for start in range(0, t.size, self._CHUNK):
             chunk = t[start:start + self._CHUNK]

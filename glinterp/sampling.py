@@ -29,11 +29,57 @@ from .backends import backend
 from .errors import GlinterpError
 
 __all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows", "newton_rotations",
-           "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER"]
+           "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER", "KERNEL_ROTATION_VECTOR",
+           "write_compiled"]
 
 #: Curve kinds of the compiled kernels (:mod:`glinterp.kernels`): a piecewise
-#: cubic (``PPoly`` coefficients), the piecewise geodesic, a Bezier curve.
-KERNEL_CUBIC, KERNEL_GEODESIC, KERNEL_BEZIER = 0, 1, 2
+#: cubic (``PPoly`` coefficients), the piecewise geodesic, a Bezier curve, a
+#: rotation-vector curve (the minimum-acceleration method).
+KERNEL_CUBIC, KERNEL_GEODESIC, KERNEL_BEZIER, KERNEL_ROTATION_VECTOR = 0, 1, 2, 3
+
+
+def write_compiled(kernel: tuple, t: np.ndarray, out: np.ndarray, *, gl: bool = False,
+                   inverse: bool = False) -> bool:
+    """Write rigid poses by the compiled kernel if the ``"numba"`` backend is active.
+
+    For curves whose rows are already a rigid transform (no projection).
+
+    Parameters
+    ----------
+    kernel : tuple
+        ``(kind, breaks, table, extra)`` (see :class:`PoseWriter`).
+    t : ndarray, shape (n,), float64
+    out : ndarray, shape (n, 4, 4) or (n, 16)
+    gl, inverse : bool
+        As for :meth:`PoseWriter.write`.
+
+    Returns
+    -------
+    bool
+        True if the poses were written, False under the numpy backend (the
+        caller then runs its numpy path).
+
+    Raises
+    ------
+    GlinterpError
+        A pose that overflows float64.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> table = np.zeros((1, 12, 4)); table[0, [3, 7, 11], 0] = 1.0      # identity rotation
+    >>> table[0, 0, 3] = 2.0                                              # x = 2 u
+    >>> out = np.empty((1, 4, 4))
+    >>> kernel = (KERNEL_GEODESIC, np.array([0.0, 1.0]), table, np.zeros(1))
+    >>> done = write_compiled(kernel, np.array([0.5]), out)
+    >>> not done or out[0, 0, 3] == 1.0
+    True
+    """
+    if backend() != "numba":
+        return False
+    PoseWriter(None, None, kernel=kernel).write(np.ascontiguousarray(t, dtype=np.float64), out,
+                                                gl=gl, inverse=inverse)
+    return True
 
 #: Rows a curve evaluates per sample: translation (0..2), rotation row-major (3..11).
 ROWS = 12

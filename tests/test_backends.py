@@ -259,3 +259,30 @@ def test_import_glinterp_does_not_import_numba_and_is_fast():
         assert out.stdout.split()[0] == "False"
     # The best of three: the machine may be busy, the import itself must stay below 0.3 s.
     assert min(float(out.stdout.split()[1]) for out in runs) < 0.3
+
+
+# ----------------------------------------------------------------------
+# The minimum-acceleration curve's evaluation (its own write, the rotation-vector kernel).
+
+@pytest.fixture(scope="module")
+def min_acceleration_curve():
+    from glinterp.min_acceleration import MinAccelerationCurve
+    return MinAccelerationCurve(glinterp.paper_interpolator().times, glinterp.PAPER_MATRICES)
+
+
+@pytest.mark.parametrize("layout", [dict(), dict(gl=True), dict(inverse=True), dict(gl=True, inverse=True)],
+                         ids=["math", "gl", "inverse", "gl-inverse"])
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_min_acceleration_evaluation_agrees_between_backends(min_acceleration_curve, layout, dtype):
+    curve = min_acceleration_curve
+    t = np.concatenate([np.linspace(*curve.domain, 3001), np.random.default_rng(3).uniform(*curve.domain, 999)])
+
+    def write():
+        out = np.full((t.size, 16), np.nan, dtype=dtype)
+        curve.write(t, out, **layout)
+        return out
+    assert_backends_agree(write, tol=1e-6 if dtype == np.float32 else TOL)
+    # An independent check of the layout: the math-convention result is a rotation + translation.
+    poses = under(BACKENDS[0], curve, t)
+    np.testing.assert_allclose(np.swapaxes(poses[:, :3, :3], -1, -2) @ poses[:, :3, :3],
+                               np.broadcast_to(np.eye(3), (t.size, 3, 3)), atol=1e-12)
