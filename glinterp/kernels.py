@@ -52,43 +52,65 @@ _BEZIER_DIRECT_MAX = 64
 _BLOCK = 128
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _cofactors(X, o, C, det, m):
-    """``C`` <- the cofactor matrices of the block ``X[o:o + 9]`` (row ``o + 3 i + j``
-    holds entry (i, j) of every matrix), ``det`` <- their determinants, for the first ``m``."""
-    for j in range(m):
-        C[0, j] = X[o + 4, j] * X[o + 8, j] - X[o + 5, j] * X[o + 7, j]
-        C[1, j] = X[o + 5, j] * X[o + 6, j] - X[o + 3, j] * X[o + 8, j]
-        C[2, j] = X[o + 3, j] * X[o + 7, j] - X[o + 4, j] * X[o + 6, j]
-        C[3, j] = X[o + 7, j] * X[o + 2, j] - X[o + 8, j] * X[o + 1, j]
-        C[4, j] = X[o + 8, j] * X[o + 0, j] - X[o + 6, j] * X[o + 2, j]
-        C[5, j] = X[o + 6, j] * X[o + 1, j] - X[o + 7, j] * X[o + 0, j]
-        C[6, j] = X[o + 1, j] * X[o + 5, j] - X[o + 2, j] * X[o + 4, j]
-        C[7, j] = X[o + 2, j] * X[o + 3, j] - X[o + 0, j] * X[o + 5, j]
-        C[8, j] = X[o + 0, j] * X[o + 4, j] - X[o + 1, j] * X[o + 3, j]
-        det[j] = X[o + 0, j] * C[0, j] + X[o + 1, j] * C[1, j] + X[o + 2, j] * C[2, j]
+# The block's work space is one flat array of rows of _BLOCK numbers: row r of the
+# block starts at r * _BLOCK. With one base pointer and constant row offsets the
+# compiler sees that the rows never overlap and vectorises the loops along the block.
+_P = 0          # rows 0..2: translation; rows 3..11: the 3x3 matrices, row-major
+_X = 3
+_C = 12         # rows 12..20: cofactors
+_DET = 21
+_G = 22         # the step's scaling, 0 for a matrix that has stopped
+_A = 23
+_B = 24
+_SQUARES = 25
+_DONE = 26
+_ROWS = 27
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _newton_step(X, o, C, g, det, a, b, m):
-    """``X <- (g X + cof(X) / (g det X)) / 2`` for the first ``m`` matrices of the block
-    (``a``, ``b`` scratch; the loops run along the block so that they vectorise)."""
+def _cofactors(W, m):
+    """Cofactors and determinants of the block's first ``m`` matrices."""
+    B = _BLOCK
+    x, c = _X * B, _C * B
     for j in range(m):
-        if g[j] == 0.0:      # this matrix has stopped: X <- 1 X + 0 C, unchanged
-            a[j] = 1.0
-            b[j] = 0.0
-        else:
-            a[j] = 0.5 * g[j]
-            b[j] = 0.5 / (g[j] * det[j])
+        x0, x1, x2 = W[x + j], W[x + B + j], W[x + 2 * B + j]
+        x3, x4, x5 = W[x + 3 * B + j], W[x + 4 * B + j], W[x + 5 * B + j]
+        x6, x7, x8 = W[x + 6 * B + j], W[x + 7 * B + j], W[x + 8 * B + j]
+        c0 = x4 * x8 - x5 * x7
+        c1 = x5 * x6 - x3 * x8
+        c2 = x3 * x7 - x4 * x6
+        W[c + j] = c0
+        W[c + B + j] = c1
+        W[c + 2 * B + j] = c2
+        W[c + 3 * B + j] = x7 * x2 - x8 * x1
+        W[c + 4 * B + j] = x8 * x0 - x6 * x2
+        W[c + 5 * B + j] = x6 * x1 - x7 * x0
+        W[c + 6 * B + j] = x1 * x5 - x2 * x4
+        W[c + 7 * B + j] = x2 * x3 - x0 * x5
+        W[c + 8 * B + j] = x0 * x4 - x1 * x3
+        W[_DET * B + j] = x0 * c0 + x1 * c1 + x2 * c2
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _newton_step(W, m):
+    """``X <- (g X + cof(X) / (g det X)) / 2`` for the block's first ``m`` matrices
+    (``g = 0``: the matrix has stopped, ``X <- 1 X + 0 cof``, unchanged)."""
+    B = _BLOCK
+    for j in range(m):
+        g = W[_G * B + j]
+        stopped = g == 0.0
+        W[_A * B + j] = 1.0 if stopped else 0.5 * g
+        W[_B * B + j] = 0.0 if stopped else 0.5 / (g * W[_DET * B + j])
     for e in range(9):
+        x, c = (_X + e) * B, (_C + e) * B
         for j in range(m):
-            X[o + e, j] = a[j] * X[o + e, j] + b[j] * C[e, j]
+            W[x + j] = W[_A * B + j] * W[x + j] + W[_B * B + j] * W[c + j]
 
 
 @njit(cache=True, nogil=True)
-def _polar_block(X, o, C, work, ok, m):
-    """Replace the block's matrices ``X[o:o + 9]`` (9, B) by their rotation factors; ``ok[j]`` False
-    where not accepted (that matrix is garbage). ``C`` (9, B), ``work`` (6, B) are scratch.
+def _polar_block(W, ok, m):
+    """Replace the block's first ``m`` matrices by their rotation factors; ``ok[j]``
+    False where not accepted (that matrix is garbage).
 
     Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``):
     Frobenius scaling at step 0, determinant scaling at step 1, none later;
@@ -98,46 +120,47 @@ def _polar_block(X, o, C, work, ok, m):
     matrix, so that a sample's result does not depend on its neighbours:
     sorted or not, whatever the number of workers, it is the same.
     """
-    det, g, a, b, squares, done = work[0], work[1], work[2], work[3], work[4], work[5]
-    _cofactors(X, o, C, det, m)
+    B = _BLOCK
+    _cofactors(W, m)
     for j in range(m):
-        squares[j] = 0.0
-        g[j] = 0.0
+        W[_SQUARES * B + j] = 0.0
+        W[_G * B + j] = 0.0
     for e in range(9):
+        x, c = (_X + e) * B, (_C + e) * B
         for j in range(m):
-            squares[j] += X[o + e, j] * X[o + e, j]
-            g[j] += C[e, j] * C[e, j]          # ||cof||_F^2, for the Frobenius scaling
+            W[_SQUARES * B + j] += W[x + j] * W[x + j]
+            W[_G * B + j] += W[c + j] * W[c + j]          # ||cof||_F^2, for the Frobenius scaling
     for j in range(m):
-        ok[j] = det[j] > _DET_MIN and det[j] < _DET_MAX and \
-            squares[j] * np.sqrt(squares[j]) <= _COND_MAX * det[j]
+        det, squares = W[_DET * B + j], W[_SQUARES * B + j]
+        ok[j] = det > _DET_MIN and det < _DET_MAX and squares * np.sqrt(squares) <= _COND_MAX * det
     for j in range(m):
         if not ok[j]:           # iterate harmlessly on the identity
             for e in range(9):
-                X[o + e, j] = 1.0 if e % 4 == 0 else 0.0
-                C[e, j] = X[o + e, j]
-            det[j] = 1.0
-            g[j] = 3.0
-            squares[j] = 3.0
+                W[(_X + e) * B + j] = 1.0 if e % 4 == 0 else 0.0
+                W[(_C + e) * B + j] = W[(_X + e) * B + j]
+            W[_DET * B + j] = 1.0
+            W[_G * B + j] = 3.0
+            W[_SQUARES * B + j] = 3.0
     for j in range(m):
-        g[j] = np.sqrt(np.sqrt(g[j] / squares[j]) / det[j])
-    _newton_step(X, o, C, g, det, a, b, m)
-    for j in range(m):
-        done[j] = False
+        W[_G * B + j] = np.sqrt(np.sqrt(W[_G * B + j] / W[_SQUARES * B + j]) / W[_DET * B + j])
+        W[_DONE * B + j] = 0.0
+    _newton_step(W, m)
     for step in range(1, _MAX_STEPS):
-        _cofactors(X, o, C, det, m)
+        _cofactors(W, m)
         remaining = 0
         for j in range(m):
-            if done[j]:
-                g[j] = 0.0      # marks "no step" for _newton_step
+            if W[_DONE * B + j] != 0.0:
+                W[_G * B + j] = 0.0
                 continue
-            last = det[j] - 1.0 <= _TAU or step == _MAX_STEPS - 1
+            det = W[_DET * B + j]
+            last = det - 1.0 <= _TAU or step == _MAX_STEPS - 1
             if last:
-                ok[j] = ok[j] and det[j] - 1.0 <= _TAU
-                done[j] = True
+                ok[j] = ok[j] and det - 1.0 <= _TAU
+                W[_DONE * B + j] = 1.0
             else:
                 remaining += 1
-            g[j] = 1.0 / np.cbrt(det[j]) if step < _SCALED_STEPS and not last else 1.0
-        _newton_step(X, o, C, g, det, a, b, m)
+            W[_G * B + j] = 1.0 / np.cbrt(det) if step < _SCALED_STEPS and not last else 1.0
+        _newton_step(W, m)
         if remaining == 0:
             return
 
@@ -204,7 +227,7 @@ def _rotation_vector_pose(table, k, dt, V, j):
         position = table[k, 24 + 4 * a + 3, 0]
         for q in range(2, -1, -1):
             position = position * dt + table[k, 24 + 4 * a + q, 0]
-        V[a, j] = position
+        V[a * _BLOCK + j] = position
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     theta = np.sqrt(s)
     if theta == 0.0:
@@ -225,13 +248,13 @@ def _rotation_vector_pose(table, k, dt, V, j):
     E[5], E[7] = yz - A * r[0], yz + A * r[0]
     for a in range(3):
         for b in range(3):
-            V[3 + 3 * a + b, j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
+            V[(3 + 3 * a + b) * _BLOCK + j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
                 + table[k, 3 * a + 2, 0] * E[6 + b]
 
 
 @njit(cache=True, nogil=True)
 def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
-    """The 12 evaluated rows ``V`` (12, B) of the curve at ``t[start:start + m]``."""
+    """The 12 evaluated rows of the block (``V[r * _BLOCK + j]``) at ``t[start:start + m]``."""
     if kind == CUBIC:
         for j in range(m):
             k = segments[j]
@@ -239,7 +262,8 @@ def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
             dt2 = dt * dt
             dt3 = dt2 * dt
             for r in range(12):
-                V[r, j] = table[k, r, 0] * dt3 + table[k, r, 1] * dt2 + table[k, r, 2] * dt + table[k, r, 3]
+                V[r * _BLOCK + j] = (table[k, r, 0] * dt3 + table[k, r, 1] * dt2 + table[k, r, 2] * dt
+                                     + table[k, r, 3])
     elif kind == GEODESIC:
         for j in range(m):
             k = segments[j]
@@ -249,7 +273,7 @@ def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
             half = np.sin(0.5 * phi)
             versine = 2.0 * half * half         # 1 - cos(phi), no cancellation
             for r in range(12):
-                V[r, j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
+                V[r * _BLOCK + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
                     + table[k, r, 3] * u
     elif kind == ROTATION_VECTOR:
         for j in range(m):
@@ -264,7 +288,14 @@ def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
                 total = 0.0
                 for i in range(weights.size):
                     total += table[0, r, i] * weights[i]
-                V[r, j] = total
+                V[r * _BLOCK + j] = total
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _rotated_back(V, a, j):
+    """Entry ``a`` of ``R^T p`` for sample ``j`` of the block."""
+    B = _BLOCK
+    return V[(3 + a) * B + j] * V[j] + V[(6 + a) * B + j] * V[B + j] + V[(9 + a) * B + j] * V[2 * B + j]
 
 
 @njit(cache=True, nogil=True)
@@ -276,12 +307,12 @@ def _store(V, m, out, start, gl, inverse):
         i = start + j
         for a in range(3):
             for b in range(3):
-                value = V[3 + 3 * b + a, j] if inverse else V[3 + 3 * a + b, j]
+                value = V[(3 + 3 * b + a) * _BLOCK + j] if inverse else V[(3 + 3 * a + b) * _BLOCK + j]
                 out[i, 4 * b + a if gl else 4 * a + b] = value
             if inverse:      # -R^T p: entry a is -sum_b R[b, a] p[b]
-                p = -(V[3 + a, j] * V[0, j] + V[6 + a, j] * V[1, j] + V[9 + a, j] * V[2, j])
+                p = -_rotated_back(V, a, j)
             else:
-                p = V[a, j]
+                p = V[a * _BLOCK + j]
             out[i, 12 + a if gl else 4 * a + 3] = p
         for b in range(3):
             out[i, 4 * b + 3 if gl else 12 + b] = 0.0
@@ -294,9 +325,9 @@ def _first_not_finite(V, m, ok, inverse):
     (for ``inverse`` also ``-R^T p``, on the accepted samples)."""
     for j in range(m):
         for a in range(3):
-            value = V[a, j]
+            value = V[a * _BLOCK + j]
             if inverse and ok[j]:
-                value = V[3 + a, j] * V[0, j] + V[6 + a, j] * V[1, j] + V[9 + a, j] * V[2, j]
+                value = _rotated_back(V, a, j)
             if not np.isfinite(value):
                 return j
     return -1
@@ -310,9 +341,7 @@ def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, reject
     the sample (its row is garbage; the caller recomputes it exactly).
     Returns the index of the first sample whose translation is not finite, or -1.
     """
-    V = np.empty((12, _BLOCK))
-    C = np.empty((9, _BLOCK))
-    work = np.empty((6, _BLOCK))
+    V = np.empty(_ROWS * _BLOCK)
     ok = np.ones(_BLOCK, dtype=np.bool_)
     segments = np.zeros(_BLOCK, dtype=np.int64)
     weights = np.empty(table.shape[2] if kind == BEZIER else 1)
@@ -325,7 +354,7 @@ def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, reject
                 segments[j] = k
         _rows(kind, t, start, m, segments, breaks, table, extra, weights, V)
         if project:
-            _polar_block(V, 3, C, work, ok, m)
+            _polar_block(V, ok, m)
             for j in range(m):
                 rejected[start + j] = not ok[j]
         bad = _first_not_finite(V, m, ok, inverse)
@@ -338,17 +367,15 @@ def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, reject
 @njit(cache=True, nogil=True)
 def polar_batch(M, out, rejected):
     """Rotation factors of ``M`` (n, 9) into ``out`` (n, 9); ``rejected`` as in :func:`write_poses`."""
-    X = np.empty((9, _BLOCK))
-    C = np.empty((9, _BLOCK))
-    work = np.empty((6, _BLOCK))
+    W = np.empty(_ROWS * _BLOCK)
     ok = np.empty(_BLOCK, dtype=np.bool_)
     for start in range(0, M.shape[0], _BLOCK):
         m = min(_BLOCK, M.shape[0] - start)
         for j in range(m):
             for e in range(9):
-                X[e, j] = M[start + j, e]
-        _polar_block(X, 0, C, work, ok, m)
+                W[(_X + e) * _BLOCK + j] = M[start + j, e]
+        _polar_block(W, ok, m)
         for j in range(m):
             rejected[start + j] = not ok[j]
             for e in range(9):
-                out[start + j, e] = X[e, j]
+                out[start + j, e] = W[(_X + e) * _BLOCK + j]
