@@ -16,7 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from .errors import GlinterpError
-from .sampling import CHUNK
+from .sampling import CHUNK, scatter_rows
 
 __all__ = ["as_workers", "cpu_count", "write_parallel"]
 
@@ -130,11 +130,11 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
         return
     if not np.all(t[1:] >= t[:-1]):
         # Sort once, as one worker's writer does, so that the pieces hold the same chunks.
-        order = np.argsort(t, kind="stable")
+        order = np.argsort(t)
         flags["zeroed"] = False
         sorted_out = np.empty_like(out)
         write_parallel(curve, t[order], sorted_out, workers, **flags)
-        out[order] = sorted_out
+        scatter_rows(out, order, sorted_out)
         return
     chunks = -(-n // CHUNK)
     bounds = [min(n, CHUNK * (chunks * p // pieces)) for p in range(pieces + 1)]
