@@ -72,7 +72,7 @@ def write_compiled(kernel: tuple, t: np.ndarray, out: np.ndarray, *, gl: bool = 
     >>> out = np.empty((1, 4, 4))
     >>> kernel = (KERNEL_GEODESIC, np.array([0.0, 1.0]), table, np.zeros(1))
     >>> done = write_compiled(kernel, np.array([0.5]), out)
-    >>> not done or out[0, 0, 3] == 1.0
+    >>> bool(not done or out[0, 0, 3] == 1.0)
     True
     """
     if backend() != "numba":
