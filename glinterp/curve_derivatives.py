@@ -31,6 +31,7 @@ from scipy.interpolate import PPoly
 from scipy.special import gammaln, xlog1py, xlogy
 
 from ._polar import CHUNK, rotation_factor_soa
+from .backends import backend
 from .errors import GlinterpError
 from .motion import FRAMES
 from .polar_derivatives import MAX_ORDER, rotation_jet_flat, rotation_jet_soa
@@ -403,6 +404,31 @@ def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int
     if not isinstance(inverse, (bool, np.bool_)):
         raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
     t = np.asarray(t, dtype=np.float64)
+    if backend() == "numba" and table.shape[2] == 4:
+        return _rates_compiled(breaks, table, t, order, frame, inverse)
+    return _rates_numpy(breaks, table, t, order, frame, inverse)
+
+
+def _rates_compiled(breaks, table, t, order, frame, inverse):
+    """The compiled kernel (glinterp/kernels.py); the samples its Newton iteration does
+    not accept, and the error of a sample on the singular set, come from the numpy path."""
+    from . import kernels
+    flat = np.ascontiguousarray(t.reshape(-1))
+    out = [np.empty((flat.size, 6)) for _ in range(order)]
+    rejected = np.zeros(flat.size, dtype=bool)
+    singular = kernels.cubic_rates(flat, np.ascontiguousarray(breaks, dtype=np.float64),
+                                   np.ascontiguousarray(table), order, frame == "world", bool(inverse),
+                                   out[0], out[-1], rejected)
+    if singular >= 0:
+        return _rates_numpy(breaks, table, t, order, frame, inverse)     # raises its error
+    bad = np.flatnonzero(rejected)
+    if bad.size:
+        for rates, exact in zip(out, _rates_numpy(breaks, table, flat[bad], order, frame, inverse)):
+            rates[bad] = exact
+    return out
+
+
+def _rates_numpy(breaks, table, t, order, frame, inverse):
     out = [np.empty((t.size, 6)) for _ in range(order)]
     for start, stop, (Q, _, w, P, p) in _projected_chunks(breaks, table, t, order):
         for k in range(1, order + 1):

@@ -379,3 +379,133 @@ def polar_batch(M, out, rejected):
             rejected[start + j] = not ok[j]
             for e in range(9):
                 out[start + j, e] = W[(_X + e) * _BLOCK + j]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _tmul3(X, Y, out):
+    """``out = X^T Y`` for row-major 3x3 (9,) arrays."""
+    for i in range(3):
+        for j in range(3):
+            out[3 * i + j] = X[i] * Y[j] + X[3 + i] * Y[3 + j] + X[6 + i] * Y[6 + j]
+
+
+@njit(cache=True, nogil=True)
+def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
+    """Angular and linear rates of a projected piecewise cubic (see
+    ``glinterp.curve_derivatives.ppoly_rates``, whose numpy path this follows).
+
+    ``table`` (S, 12, 4): rows 0..8 the rotation block times ``W``, rows 9..11
+    the translation, columns the coefficients of ``dt^3 .. 1``. ``out1`` (and
+    ``out2`` for ``order`` 2) (n, 6) receive ``[omega, v]`` and ``[omega',
+    p'']``. ``rejected[i]`` is set where the Newton iteration did not accept
+    the sample (the caller recomputes it). Returns the index of the first
+    sample on the singular set of the projection (no derivative), or -1.
+    """
+    V = np.empty(_ROWS * _BLOCK)
+    ok = np.ones(_BLOCK, dtype=np.bool_)
+    segments = np.zeros(_BLOCK, dtype=np.int64)
+    B0, B1, B2 = np.empty(9), np.empty(9), np.empty(9)
+    Q, S, C1, C2, T, N, P1, P2 = (np.empty(9), np.empty(9), np.empty(9), np.empty(9), np.empty(9),
+                                  np.empty(9), np.empty(9), np.empty(9))
+    p = np.empty((3, 3))            # p, p', p''
+    q = np.empty((3, 3))            # Q^T p^(j)
+    w = np.empty((3, 3))            # w_1, w_2 (row 0 unused)
+    rate = np.empty(3)
+    k = 0
+    for start in range(0, t.size, _BLOCK):
+        m = min(_BLOCK, t.size - start)
+        for j in range(m):
+            k = _segment(breaks, t[start + j], k)
+            segments[j] = k
+            dt = t[start + j] - breaks[k]
+            for e in range(9):
+                V[(_X + e) * _BLOCK + j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt \
+                    + table[k, e, 3]
+        _polar_block(V, ok, m)
+        for j in range(m):
+            i = start + j
+            rejected[i] = not ok[j]
+            if not ok[j]:
+                continue
+            k = segments[j]
+            dt = t[i] - breaks[k]
+            for e in range(12):
+                c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
+                value = ((c0 * dt + c1) * dt + c2) * dt + c3
+                first = (3.0 * c0 * dt + 2.0 * c1) * dt + c2
+                second = 6.0 * c0 * dt + 2.0 * c1
+                if e < 9:
+                    B0[e], B1[e], B2[e] = value, first, second
+                else:
+                    p[0, e - 9], p[1, e - 9], p[2, e - 9] = value, first, second
+            for e in range(9):
+                Q[e] = V[(_X + e) * _BLOCK + j]
+            # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
+            _tmul3(Q, B0, T)
+            for a in range(3):
+                for b in range(3):
+                    S[3 * a + b] = 0.5 * (T[3 * a + b] + T[3 * b + a])
+            trace = S[0] + S[4] + S[8]
+            ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
+            md, me, mf = -S[1], -S[2], -S[5]
+            adj0, adj1, adj2 = mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md
+            adj3, adj4, adj5 = me * mf - mc * md, md * mf - mb * me, md * me - ma * mf
+            det = ma * adj0 + md * adj3 + me * adj4
+            scale = max(abs(ma), abs(mb), abs(mc))
+            if not det > 1e-13 * scale ** 3:
+                return i
+            _tmul3(Q, B1, C1)
+            _tmul3(Q, B2, C2)
+            for e in range(9):
+                C2[e] *= 0.5
+            for level in range(1, order + 1):
+                if level == 1:
+                    for e in range(9):
+                        T[e] = C1[e]
+                else:
+                    _tmul3(P1, C1, T)                 # R = C2 + P1^T C1 - N S / 2, N = P1^T P1
+                    _tmul3(P1, P1, N)
+                    for a in range(3):
+                        for b in range(3):
+                            T[3 * a + b] += C2[3 * a + b] - 0.5 * (
+                                N[3 * a] * S[b] + N[3 * a + 1] * S[3 + b] + N[3 * a + 2] * S[6 + b])
+                x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]        # vee(R - R^T)
+                wx = (adj0 * x + adj3 * y + adj4 * z) / det
+                wy = (adj3 * x + adj1 * y + adj5 * z) / det
+                wz = (adj4 * x + adj5 * y + adj2 * z) / det
+                w[level, 0], w[level, 1], w[level, 2] = wx, wy, wz
+                P = P1 if level == 1 else P2
+                P[0], P[1], P[2] = 0.0, -wz, wy
+                P[3], P[4], P[5] = wz, 0.0, -wx
+                P[6], P[7], P[8] = -wy, wx, 0.0
+                if level == 2:
+                    for e in range(9):
+                        P2[e] -= 0.5 * N[e]
+            for level in range(1, order + 1):
+                factor = 1.0 if level == 1 else 2.0
+                out = out1 if level == 1 else out2
+                for a in range(3):
+                    rate[a] = factor * w[level, a]       # body rate of N
+                rotate = world != inverse               # world (not inverted) or body (inverted): Q rate
+                sign = -1.0 if inverse else 1.0
+                for a in range(3):
+                    value = rate[a]
+                    if rotate:
+                        value = Q[3 * a] * rate[0] + Q[3 * a + 1] * rate[1] + Q[3 * a + 2] * rate[2]
+                    out[i, a] = sign * value
+                if inverse:
+                    for r in range(level + 1):
+                        for a in range(3):
+                            q[r, a] = Q[a] * p[r, 0] + Q[3 + a] * p[r, 1] + Q[6 + a] * p[r, 2]
+                    for a in range(3):
+                        linear = -q[level, a]
+                        # - sum_j C(level, j) j! P_j^T q_(level - j)
+                        linear -= level * (P1[a] * q[level - 1, 0] + P1[3 + a] * q[level - 1, 1]
+                                           + P1[6 + a] * q[level - 1, 2])
+                        if level == 2:
+                            linear -= 2.0 * (P2[a] * q[0, 0] + P2[3 + a] * q[0, 1] + P2[6 + a] * q[0, 2])
+                        out[i, 3 + a] = linear
+                else:
+                    for a in range(3):
+                        out[i, 3 + a] = p[level, a]
+    return -1
