@@ -286,3 +286,47 @@ def test_min_acceleration_evaluation_agrees_between_backends(min_acceleration_cu
     poses = under(BACKENDS[0], curve, t)
     np.testing.assert_allclose(np.swapaxes(poses[:, :3, :3], -1, -2) @ poses[:, :3, :3],
                                np.broadcast_to(np.eye(3), (t.size, 3, 3)), atol=1e-12)
+
+
+# ----------------------------------------------------------------------
+# Order-1 and order-2 rates of projected piecewise cubics (ppoly_rates).
+
+@pytest.mark.parametrize("inverse", [False, True])
+@pytest.mark.parametrize("frame", ["world", "body"])
+@pytest.mark.parametrize("case", ["paper", "illW-unsorted", "many-keys", "reflected"])
+def test_rates_agree_between_backends(case, frame, inverse):
+    from scipy.interpolate import CubicSpline
+    from glinterp.curve_derivatives import ppoly_rate_table, ppoly_rates
+    rng = np.random.default_rng(21)
+    W = W_ILL if case.startswith("illW") else np.eye(3)
+    keys = random_rigid(rng, 400 if case == "many-keys" else 6, spread=0.5)
+    values = keys[:, :3, :].reshape(len(keys), 12)
+    if case == "paper":
+        values = glinterp.PAPER_MATRICES[:, :3, :].reshape(4, 12)
+    if case == "reflected":      # det < 0 everywhere (margin ~1): every sample from the SVD fallback
+        blocks = values.reshape(-1, 3, 4).copy()
+        blocks[:, :, :3] = blocks[:, :, :3] @ np.diag([2.0, 1.5, -0.5])
+        values = blocks.reshape(-1, 12)
+    spline = CubicSpline(np.linspace(0.0, 1.0, len(values)), values, bc_type="natural")
+    t = np.linspace(0.0, 1.0, 6000)
+    if case.endswith("unsorted"):
+        t = rng.permutation(t)
+    table = ppoly_rate_table(spline.c, W)
+    results = both(ppoly_rates, spline.x, table, t, 2, frame=frame, inverse=inverse)
+    for rates in results[1:]:
+        for a, b in zip(results[0], rates):
+            assert np.abs(a - b).max() <= 1e-12 * max(np.abs(a).max(), 1.0)
+
+
+def test_rates_on_the_singular_set_raise_the_same_error_under_both_backends():
+    from glinterp.curve_derivatives import ppoly_rate_table, ppoly_rates
+    from scipy.interpolate import CubicSpline
+    # The linear midpoint of rotations 180 degrees apart is rank-deficient: no derivative there.
+    values = np.stack([np.eye(4), glinterp.rotation(180, 0, 0, 1)])[:, :3, :].reshape(2, 12)
+    spline = CubicSpline([0.0, 1.0], values, bc_type="natural")
+    table = ppoly_rate_table(spline.c, np.eye(3))
+    for backend in BACKENDS:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", glinterp.ProjectionWarning)
+            with pytest.raises(glinterp.GlinterpError, match="lies on the singular set of the projection"):
+                under(backend, ppoly_rates, spline.x, table, np.linspace(0.0, 1.0, 201), 1)
