@@ -5,8 +5,8 @@ Imported lazily, on the first evaluation under the ``"numba"`` backend
 ``cache=True``: the first call of an install compiles (see the README for the
 time), later processes load the cached machine code.
 
-Each kernel is a plain loop over the samples: find the segment, evaluate the
-12 rows of the curve (translation, then the rotation block row-major, as in
+Each kernel is a plain loop over blocks of 128 samples: find the segments,
+evaluate the 12 rows of the curve (translation, then the rotation block row-major, as in
 :mod:`glinterp.sampling`), project the rotation block by the scaled Newton
 polar iteration of :mod:`glinterp._polar` (the same screening, scaling plan,
 stopping rule and step limit, applied per matrix instead of per chunk), and
@@ -14,7 +14,9 @@ write the pose in the caller's layout. A sample the iteration does not accept
 is flagged; the caller computes it by the exact SVD path, as the numpy path
 does, so both backends agree to ~1e-12 (determinant fix, SVD fallback and
 ProjectionWarning included). Every kernel releases the GIL (``nogil``), so
-:mod:`glinterp.parallel` runs them on several threads.
+:mod:`glinterp.parallel` runs them on several threads. :func:`cubic_rates`
+does the same for the order-1 and order-2 rates of a projected piecewise
+cubic (the recursion of :mod:`glinterp.polar_derivatives`, per sample).
 
 Curve kinds (``kind``): 0 a piecewise cubic (scipy ``PPoly`` coefficients,
 basis ``[dt^3, dt^2, dt, 1]``), 1 the piecewise geodesic (basis ``[1,
@@ -38,7 +40,7 @@ from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
-__all__ = ["write_poses", "polar_batch"]
+__all__ = ["write_poses", "polar_batch", "cubic_rates"]
 
 # The numpy path's constants, so that the two backends cannot drift apart.
 _TAU = _polar.TAU
