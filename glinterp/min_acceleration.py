@@ -324,7 +324,9 @@ class MinAccelerationCurve:
         """
         t = np.asarray(t, dtype=np.float64).reshape(-1)
         flat = out.reshape(t.size, 16)
-        if write_compiled(self._kernel, t, flat, gl=gl, inverse=inverse):
+        wrapped = t if self.period is None else \
+            self.domain[0] + np.mod(t - self.domain[0], self.period - self.domain[0])     # as _lookup
+        if write_compiled(self._kernel, wrapped, flat, gl=gl, inverse=inverse):
             return
         rot_cols, trans_cols, constants = _placement(gl, inverse)
         for start in range(0, t.size, self._CHUNK):

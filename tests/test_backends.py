@@ -330,3 +330,11 @@ def test_rates_on_the_singular_set_raise_the_same_error_under_both_backends():
             warnings.simplefilter("ignore", glinterp.ProjectionWarning)
             with pytest.raises(glinterp.GlinterpError, match="lies on the singular set of the projection"):
                 under(backend, ppoly_rates, spline.x, table, np.linspace(0.0, 1.0, 201), 1)
+
+
+def test_closed_min_acceleration_loop_agrees_between_backends():
+    from glinterp.min_acceleration import MinAccelerationCurve
+    times = glinterp.paper_interpolator().times
+    curve = MinAccelerationCurve(times, glinterp.PAPER_MATRICES, period=float(times[-1]) + 0.4)
+    t = np.concatenate([np.linspace(*curve.domain, 2001), np.linspace(-3.0, 5.0, 999)])   # wraps
+    assert_backends_agree(curve, t)
