@@ -52,6 +52,8 @@ _COND_MAX = _polar.COND_MAX
 _BEZIER_DIRECT_MAX = 64
 # Samples per block: the block's rows, cofactors and scalars (~30 KB) stay in L1/L2.
 _BLOCK = 128
+# Up to this many segments the segment search is a branch-free count.
+_LINEAR_SEARCH_MAX = 16
 
 
 # The block's work space is one flat array of rows of _BLOCK numbers: row r of the
@@ -174,6 +176,13 @@ def _segment(breaks, value, hint):
     last = breaks.size - 2
     if breaks[hint] <= value and (hint == last or value < breaks[hint + 1]):
         return hint
+    if last < _LINEAR_SEARCH_MAX:
+        # Few segments: count the inner breaks <= value, without branches (unsorted t
+        # would mispredict the bisection's branches at every sample).
+        count = 0
+        for index in range(1, last + 1):
+            count += breaks[index] <= value
+        return count
     lo, hi = 0, breaks.size
     while lo < hi:                 # first index with breaks[index] > value
         mid = (lo + hi) // 2
