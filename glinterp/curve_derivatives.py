@@ -27,8 +27,6 @@ the segment that starts there, and at the last time that of the last segment;
 import math
 
 import numpy as np
-from scipy.interpolate import PPoly
-from scipy.special import gammaln, xlog1py, xlogy
 
 from ._polar import CHUNK, rotation_factor_soa
 from .backends import backend
@@ -77,6 +75,7 @@ def ppoly_jet(breaks: np.ndarray, c: np.ndarray, t: np.ndarray, order: int) -> l
     [0.125, 0.75, 3.0, 6.0]
     """
     order = _check_order(order)
+    from scipy.interpolate import PPoly      # on first use: import glinterp stays light
     spline = PPoly.construct_fast(c, breaks)
     return [spline(t, nu) for nu in range(order + 1)]
 
@@ -154,6 +153,7 @@ def bezier_jet(control: np.ndarray, t0: float, t1: float, t: np.ndarray, order: 
 def _bernstein_weights(degree, s):
     """``C(degree, j) s^j (1 - s)^(degree - j)``, shape (degree + 1, m)."""
     j = np.arange(degree + 1, dtype=np.float64)[:, None]
+    from scipy.special import gammaln, xlog1py, xlogy      # on first use, as PPoly
     log_binomial = gammaln(degree + 1.0) - gammaln(j + 1.0) - gammaln(degree - j + 1.0)
     return np.exp(log_binomial + xlogy(j, s[None, :]) + xlog1py(degree - j, -s[None, :]))
 

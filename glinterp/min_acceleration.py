@@ -73,10 +73,6 @@ wins.
 import warnings
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.sparse import coo_matrix, diags
-from scipy.sparse.linalg import splu
-from scipy.spatial.transform import Rotation, RotationSpline
 
 from ._checks import as_float_array, as_scalar
 from .errors import GlinterpError, ProjectionWarning
@@ -221,6 +217,7 @@ class MinAccelerationCurve:
         self.rotation_cost = cost
         self.start = start
         self._nodes = nodes
+        from scipy.interpolate import CubicSpline      # on first use: import glinterp stays light
         self._translation = CubicSpline(times, keys[:, :3, 3], axis=0,
                                         bc_type="natural" if self.period is None else "periodic")
         self._table = self._evaluation_table(nodes)
@@ -542,6 +539,7 @@ class _Problem:
         i = np.broadcast_to(cols[:, :, None], H_local.shape)
         j = np.broadcast_to(cols[:, None, :], H_local.shape)
         keep = (i >= 0) & (j >= 0)
+        from scipy.sparse import coo_matrix, diags      # on first use, as CubicSpline
         H = coo_matrix((H_local[keep], (i[keep], j[keep])), shape=(n, n)).tocsc()
         H.sum_duplicates()
         return float(np.sum(r * r)), g, H
@@ -580,6 +578,8 @@ class _Problem:
             # couples two nodes), so there is no fill beyond the band, O(K).
             # (LAPACK's banded Cholesky calls threaded level-2 BLAS once per
             # column, which is 10-100x slower on a loaded machine.)
+            from scipy.sparse import diags      # on first use, as CubicSpline
+            from scipy.sparse.linalg import splu
             step = splu(H + diags(shift), permc_spec="NATURAL").solve(-g)
             trial = self._apply(nodes, step)
             trial_cost = self.cost(trial)
@@ -675,12 +675,14 @@ def _start_rotations(name, times, rotations, node_times, key_index, periodic):
         inner = rotations[segment] @ so3_exp(u[:, None] * rho[segment])
         nodes = np.concatenate([inner, rotations[-1:]])
     elif name == "natural":
+        from scipy.interpolate import CubicSpline      # on first use
         spline = CubicSpline(times, rotations.reshape(K, 9), axis=0,
                              bc_type="periodic" if periodic else "natural")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ProjectionWarning)
             nodes = project_so3(spline(node_times).reshape(-1, 3, 3))
     else:
+        from scipy.spatial.transform import Rotation, RotationSpline      # on first use
         spline = RotationSpline(times, Rotation.from_matrix(rotations))
         nodes = spline(node_times).as_matrix()
     nodes[key_index] = rotations         # the keys themselves, exactly

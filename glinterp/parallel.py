@@ -11,6 +11,7 @@ and so do the compiled kernels (``nogil``).
 
 import numbers
 import os
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -22,6 +23,21 @@ __all__ = ["as_workers", "cpu_count", "write_parallel"]
 
 # Below this many samples per worker a thread costs more than it saves.
 _MIN_PER_WORKER = 4096
+
+# One pool, kept: its threads keep their scratch buffers (glinterp/_polar.py's
+# per-thread scratch), which fresh threads would allocate and page in every call.
+_POOL = None
+_POOL_SIZE = 0
+_POOL_LOCK = threading.Lock()
+
+
+def _pool(workers):
+    global _POOL, _POOL_SIZE
+    with _POOL_LOCK:
+        if _POOL is None or _POOL_SIZE < workers:
+            _POOL_SIZE = max(workers, cpu_count())
+            _POOL = ThreadPoolExecutor(max_workers=_POOL_SIZE, thread_name_prefix="glinterp")
+        return _POOL
 
 
 def cpu_count() -> int:
@@ -144,6 +160,6 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
         if hi > lo:
             curve.write(t[lo:hi], out[lo:hi], **flags)
 
-    with ThreadPoolExecutor(max_workers=pieces) as pool:
-        for future in [pool.submit(piece, p) for p in range(pieces)]:
-            future.result()
+    pool = _pool(pieces)
+    for future in [pool.submit(piece, p) for p in range(pieces)]:
+        future.result()

@@ -75,11 +75,16 @@ LAYOUTS = {
 }
 
 
+OPTIONS = {"plain": {}, "inverse": {"interpolate_inverse": True}, "illW": {"W": W_ILL, "tension": 0.4}}
+# min_acceleration is defined for the bi-invariant metric only (it refuses a W).
+METHOD_OPTIONS = [(method, name) for method in glinterp.METHODS for name in OPTIONS
+                  if not (method == "min_acceleration" and name == "illW")]
+
+
 @pytest.mark.parametrize("layout", LAYOUTS)
-@pytest.mark.parametrize("method", glinterp.METHODS)
-@pytest.mark.parametrize("options", [{}, {"interpolate_inverse": True}, {"W": W_ILL, "tension": 0.4}],
-                         ids=["plain", "inverse", "illW"])
-def test_backends_agree_on_every_layout(method, layout, options):
+@pytest.mark.parametrize("method, option", METHOD_OPTIONS)
+def test_backends_agree_on_every_layout(method, option, layout):
+    options = OPTIONS[option]
     interp = random_interpolator(method, **options)
     # float32 is rounded once from float64 results that agree to 1e-15: at most one float32 ulp apart.
     assert_backends_agree(LAYOUTS[layout], interp, tol=1e-6 if layout == "gl32" else TOL)
