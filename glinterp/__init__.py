@@ -15,6 +15,8 @@ Modules, one concept each:
 - :mod:`glinterp.constant`: the constant curve of a single key
 - :mod:`glinterp.piecewise`: segment look-up shared by every curve
 - :mod:`glinterp.sampling`: the fast chunked writer (evaluate, project, lay out)
+- :mod:`glinterp.backends`: ``backend()``, the numba kernels (:mod:`glinterp.kernels`,
+  the ``fast`` extra) or the numpy path; :mod:`glinterp.parallel`: ``workers=``
 - :mod:`glinterp.glmatrix`: OpenGL/GLU matrices, column-major conversion
 - :mod:`glinterp.interpolator`: the :class:`Interpolator`
 - :mod:`glinterp.motion`: velocities, accelerations, the cost functional (:class:`Cost`)
@@ -28,6 +30,7 @@ Modules, one concept each:
 - :mod:`glinterp.gltf`: :func:`export_gltf` (needs the ``gltf`` extra when called)
 """
 
+from .backends import backend
 from .errors import GlinterpError, ProjectionWarning
 from .glmatrix import from_gl, look_at, rotation, to_gl, translation
 from .gltf import export_gltf
@@ -49,6 +52,7 @@ __all__ = [
     "PAPER_KEYS", "PAPER_MATRICES", "paper_interpolator",
     "GlinterpError", "ProjectionWarning",
     "export_gltf", "keyframes",
+    "backend",
     "show",
 ]
 

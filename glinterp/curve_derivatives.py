@@ -27,10 +27,9 @@ the segment that starts there, and at the last time that of the last segment;
 import math
 
 import numpy as np
-from scipy.interpolate import PPoly
-from scipy.special import gammaln, xlog1py, xlogy
 
 from ._polar import CHUNK, rotation_factor_soa
+from .backends import backend
 from .errors import GlinterpError
 from .motion import FRAMES
 from .polar_derivatives import MAX_ORDER, rotation_jet_flat, rotation_jet_soa
@@ -76,6 +75,7 @@ def ppoly_jet(breaks: np.ndarray, c: np.ndarray, t: np.ndarray, order: int) -> l
     [0.125, 0.75, 3.0, 6.0]
     """
     order = _check_order(order)
+    from scipy.interpolate import PPoly      # on first use: import glinterp stays light
     spline = PPoly.construct_fast(c, breaks)
     return [spline(t, nu) for nu in range(order + 1)]
 
@@ -153,6 +153,7 @@ def bezier_jet(control: np.ndarray, t0: float, t1: float, t: np.ndarray, order: 
 def _bernstein_weights(degree, s):
     """``C(degree, j) s^j (1 - s)^(degree - j)``, shape (degree + 1, m)."""
     j = np.arange(degree + 1, dtype=np.float64)[:, None]
+    from scipy.special import gammaln, xlog1py, xlogy      # on first use, as PPoly
     log_binomial = gammaln(degree + 1.0) - gammaln(j + 1.0) - gammaln(degree - j + 1.0)
     return np.exp(log_binomial + xlogy(j, s[None, :]) + xlog1py(degree - j, -s[None, :]))
 
@@ -403,6 +404,31 @@ def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int
     if not isinstance(inverse, (bool, np.bool_)):
         raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
     t = np.asarray(t, dtype=np.float64)
+    if backend() == "numba" and table.shape[2] == 4:
+        return _rates_compiled(breaks, table, t, order, frame, inverse)
+    return _rates_numpy(breaks, table, t, order, frame, inverse)
+
+
+def _rates_compiled(breaks, table, t, order, frame, inverse):
+    """The compiled kernel (glinterp/kernels.py); the samples its Newton iteration does
+    not accept, and the error of a sample on the singular set, come from the numpy path."""
+    from . import kernels
+    flat = np.ascontiguousarray(t.reshape(-1))
+    out = [np.empty((flat.size, 6)) for _ in range(order)]
+    rejected = np.zeros(flat.size, dtype=bool)
+    singular = kernels.cubic_rates(flat, np.ascontiguousarray(breaks, dtype=np.float64),
+                                   np.ascontiguousarray(table), order, frame == "world", bool(inverse),
+                                   out[0], out[-1], rejected)
+    if singular >= 0:
+        return _rates_numpy(breaks, table, t, order, frame, inverse)     # raises its error
+    bad = np.flatnonzero(rejected)
+    if bad.size:
+        for rates, exact in zip(out, _rates_numpy(breaks, table, flat[bad], order, frame, inverse)):
+            rates[bad] = exact
+    return out
+
+
+def _rates_numpy(breaks, table, t, order, frame, inverse):
     out = [np.empty((t.size, 6)) for _ in range(order)]
     for start, stop, (Q, _, w, P, p) in _projected_chunks(breaks, table, t, order):
         for k in range(1, order + 1):

@@ -7,7 +7,7 @@ from .motion import FRAMES
 from .errors import GlinterpError
 from .lie import so3_log
 from .piecewise import Piecewise
-from .sampling import PoseWriter, SE3Curve
+from .sampling import KERNEL_GEODESIC, PoseWriter, SE3Curve
 from .splines import closed_keys
 
 __all__ = ["GeodesicCurve"]
@@ -65,7 +65,9 @@ class GeodesicCurve(SE3Curve):
         self._angles = np.linalg.norm(self._omegas, axis=-1)
         self._pieces_table = self._segment_table()
         self._pieces = Piecewise(times, self._pieces_table, self._basis)
-        self._poses = PoseWriter(self._pieces.into, None)
+        kernel = (KERNEL_GEODESIC, np.ascontiguousarray(times, dtype=np.float64), self._pieces_table,
+                  np.ascontiguousarray(self._angles))
+        self._poses = PoseWriter(self._pieces.into, None, kernel=kernel)
         #: The segment bounds (the key times): the velocity jumps there.
         self.breaks = times
         # geodesic_jet's layout: rotation rows first, then the translation.

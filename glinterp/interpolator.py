@@ -18,6 +18,7 @@ from .lie import inverse
 from .min_acceleration import MinAccelerationCurve
 from .motion import COST_KINDS, FRAMES, Cost, angular_jet, inverse_jet
 from .motion import cost as motion_cost
+from .parallel import as_workers, write_parallel
 from .projection import project_se3
 from .sampling import CHUNK, SE3Curve
 from .singular_set import (ROTATION_ENTRIES, SINGULAR_RATIO, SingularInterval, bezier_lipschitz,
@@ -616,7 +617,7 @@ class Interpolator:
         project = as_flag(project, "project")
         self._append(_rigid_key(M, "M", project), time, from_look_at=False)
 
-    def getGLInterpolation(self, n: int, *, dtype: DTypeLike = np.float64) -> np.ndarray:
+    def getGLInterpolation(self, n: int, *, dtype: DTypeLike = np.float64, workers: int = 1) -> np.ndarray:
         """``n`` samples in OpenGL's column-major order.
 
         Parameters
@@ -625,6 +626,9 @@ class Interpolator:
             Number of samples, at ``t = linspace(t_start, t_end, n)``.
         dtype : {numpy.float64, numpy.float32}
             float32 for GPU upload (rounded once from the float64 result).
+        workers : int
+            Threads evaluating the samples (-1: all cores); the result is the
+            same whatever the number.
 
         Returns
         -------
@@ -635,10 +639,10 @@ class Interpolator:
         Raises
         ------
         TypeError
-            ``n`` not an integer, ``dtype`` not a dtype.
+            ``n`` or ``workers`` not an integer, ``dtype`` not a dtype.
         GlinterpError
-            ``n < 1``, another dtype than float32/float64, too few keys, or
-            a curve that overflows float64.
+            ``n < 1``, ``workers`` 0 or below -1, another dtype than
+            float32/float64, too few keys, or a curve that overflows float64.
 
         Examples
         --------
@@ -649,9 +653,10 @@ class Interpolator:
         """
         n = _sample_count(n)
         dtype = _float_dtype(dtype)
+        workers = as_workers(workers)
         curve = self._build()
         out = np.zeros((n, 16), dtype=dtype)
-        curve.write(np.linspace(*curve.domain, n), out, gl=True, zeroed=True)
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, gl=True, zeroed=True)
         return out
 
     # ------------------------------------------------------------------
@@ -735,13 +740,13 @@ class Interpolator:
         """
         return len(self._keys)
 
-    def __call__(self, t: ArrayLike, order: int = 0, frame: str = "world") -> np.ndarray:
+    def __call__(self, t: ArrayLike, order: int = 0, frame: str = "world", *, workers: int = 1) -> np.ndarray:
         """The interpolated transform at ``t``, or its velocity or acceleration.
 
         Parameters
         ----------
         t : float or array_like
-            Inside :attr:`domain`.
+            Inside :attr:`domain`, sorted or not.
         order : {0, 1, 2}
             0: the poses. 1: ``[omega, v]``, the angular velocity and
             ``v = dp/dt``, the velocity of the translation column in world
@@ -751,6 +756,9 @@ class Interpolator:
             ``"body"`` gives ``vee(R^T R')`` (the paper's left-invariant
             field (9)). The linear part is the same in both; the angular
             accelerations of the two frames have equal norms.
+        workers : int
+            Threads evaluating the poses (-1: all cores); the result is the
+            same whatever the number. (The derivatives run on one thread.)
 
         Returns
         -------
@@ -763,11 +771,13 @@ class Interpolator:
         Raises
         ------
         TypeError
-            ``t`` not numeric, ``order`` not an int, ``frame`` not a str.
+            ``t`` not numeric, ``order`` not an int, ``frame`` not a str,
+            ``workers`` not an integer.
         GlinterpError
             ``t`` non-finite or outside :attr:`domain`; too few keys; ``order``
             not 0, 1 or 2; ``frame`` not "world" or "body"; a derivative at
-            a point of the projection's singular set (where it has none).
+            a point of the projection's singular set (where it has none);
+            ``workers`` 0 or below -1.
 
         Examples
         --------
@@ -780,14 +790,17 @@ class Interpolator:
         """
         order = _derivative_order(order)
         frame = _frame(frame)
+        workers = as_workers(workers)
         curve = self._build()
         t_array = as_float_array(t, "t")
         t_flat = (_wrap_into if self._closed else _check_in_domain)(t_array.reshape(-1), curve.domain)
         if order == 0:
-            return curve(t_flat).reshape(t_array.shape + (4, 4))
+            out = np.empty((t_flat.size, 4, 4))
+            write_parallel(curve, np.ascontiguousarray(t_flat, dtype=np.float64), out, workers)
+            return out.reshape(t_array.shape + (4, 4))
         return _curve_rates(curve, t_flat, order, frame).reshape(t_array.shape + (6,))
 
-    def sample(self, n: int, *, order: int = 0, frame: str = "world") -> np.ndarray:
+    def sample(self, n: int, *, order: int = 0, frame: str = "world", workers: int = 1) -> np.ndarray:
         """``n`` transforms (or their derivatives) at ``t = linspace(t_start, t_end, n)``.
 
         Parameters
@@ -799,6 +812,9 @@ class Interpolator:
             ``[d omega/dt, d2p/dt2]``.
         frame : {"world", "body"}
             As for :meth:`__call__`.
+        workers : int
+            Threads evaluating the poses (-1: all cores); the result is the
+            same whatever the number. (The derivatives run on one thread.)
 
         Returns
         -------
@@ -807,10 +823,10 @@ class Interpolator:
         Raises
         ------
         TypeError
-            ``n`` or ``order`` not an integer, ``frame`` not a str.
+            ``n``, ``order`` or ``workers`` not an integer, ``frame`` not a str.
         GlinterpError
             ``n < 1``, too few keys, a curve that overflows float64, a bad
-            ``order`` or ``frame``.
+            ``order`` or ``frame``, ``workers`` 0 or below -1.
 
         Examples
         --------
@@ -823,11 +839,12 @@ class Interpolator:
         n = _sample_count(n)
         order = _derivative_order(order)
         frame = _frame(frame)
+        workers = as_workers(workers)
         curve = self._build()
         if order:
             return _curve_rates(curve, np.linspace(*curve.domain, n), order, frame)
         out = np.zeros((n, 4, 4))
-        curve.write(np.linspace(*curve.domain, n), out, zeroed=True)
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, zeroed=True)
         return out
 
     def positions(self, n: int) -> np.ndarray:

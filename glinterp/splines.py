@@ -13,13 +13,11 @@ sample, like scipy's ``PPoly``.
 """
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, CubicSpline
-from scipy.special import gammaln, xlog1py, xlogy
 
 from .curve_derivatives import bezier_jet, ppoly_jet, ppoly_rate_table, ppoly_rates
 from .piecewise import Piecewise, cubic_basis
 from .projection import project_se3
-from .sampling import PoseWriter, ambient_rows
+from .sampling import KERNEL_BEZIER, KERNEL_CUBIC, PoseWriter, ambient_rows
 
 __all__ = ["CubicCurve", "NaturalCurve", "CardinalCurve", "BezierCurve", "closed_keys", "cyclic_neighbours"]
 
@@ -124,7 +122,8 @@ class CubicCurve:
         # PPoly: c[i, s, e] multiplies (t - x[s])^(3 - i) on segment s.
         table = np.ascontiguousarray(np.transpose(ambient_rows(spline.c, W), (1, 2, 0)))
         pieces = Piecewise(spline.x, table, cubic_basis(spline.x))
-        return PoseWriter(pieces.into, _exact_projection(self, W))
+        kernel = (KERNEL_CUBIC, np.ascontiguousarray(spline.x, dtype=np.float64), table, np.zeros(1))
+        return PoseWriter(pieces.into, _exact_projection(self, W), kernel=kernel)
 
     def derivatives(self, t: np.ndarray, order: int) -> list:
         """The curve's entries and their first ``order`` time derivatives at ``t``.
@@ -232,6 +231,7 @@ class NaturalCurve(CubicCurve):
     """
 
     def __init__(self, times: np.ndarray, values: np.ndarray, *, period: float | None = None):
+        from scipy.interpolate import CubicSpline      # here: scipy.interpolate takes ~0.3 s to import
         if period is None:
             spline = CubicSpline(times, values, axis=0, bc_type="natural")
         else:
@@ -276,6 +276,7 @@ class CardinalCurve(CubicCurve):
 
     def __init__(self, times: np.ndarray, values: np.ndarray, tension: float, *,
                  period: float | None = None):
+        from scipy.interpolate import CubicHermiteSpline      # here: see NaturalCurve
         if period is not None:
             times, values = cyclic_neighbours(times, values, period)
         slopes = (1.0 - tension) * (values[2:] - values[:-2]) / (times[2:] - times[:-2])[:, None]
@@ -388,6 +389,7 @@ class BezierCurve:
     _DIRECT_MAX = 64
 
     def __init__(self, times: np.ndarray, values: np.ndarray):
+        from scipy.special import gammaln      # here: see NaturalCurve
         self._values = values
         n = len(values) - 1
         j = np.arange(n + 1, dtype=np.float64)
@@ -435,6 +437,7 @@ class BezierCurve:
         s = np.clip((t - t0) / (t1 - t0), 0.0, 1.0)
         count = len(self._j)
         if count > self._DIRECT_MAX:
+            from scipy.special import xlog1py, xlogy
             log_w = self._log_binom[:, None] + xlogy(self._j[:, None], s) \
                 + xlog1py(self._n_minus_j[:, None], -s)
             return np.exp(log_w, out=log_w)
@@ -502,7 +505,9 @@ class BezierCurve:
 
         def rows_into(t, out):
             np.matmul(rows_t, self._weights(t), out=out)
-        return PoseWriter(rows_into, _exact_projection(self, W))
+        factors = self._log_binom if self._binom is None else self._binom.ravel()
+        kernel = (KERNEL_BEZIER, np.array(self.domain), rows_t[None], np.ascontiguousarray(factors))
+        return PoseWriter(rows_into, _exact_projection(self, W), kernel=kernel)
 
     def derivatives(self, t: np.ndarray, order: int) -> list:
         """The curve's entries and their first ``order`` time derivatives at ``t``.

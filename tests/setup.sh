@@ -31,7 +31,7 @@ echo "setup: creating a fresh virtual environment in .venv with $("$python" --ve
 .venv/bin/python -m pip install -q --upgrade pip
 # A build/ left by an earlier build could put files deleted since into the wheel.
 rm -rf build
-.venv/bin/python -m pip install -q ".[viewer,test,plot,gltf]"
+.venv/bin/python -m pip install -q ".[viewer,test,plot,gltf,fast]"
 # node, npm and the pinned npm packages (gltf-validator, three) that the glTF
 # tests run; they fail rather than skip without them.
 bash tests/js/install.sh
