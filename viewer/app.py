@@ -9,6 +9,7 @@ events and a loop) and headless rendering through EGL
 """
 
 import dataclasses
+import re
 import sys
 from datetime import datetime
 from pathlib import Path
@@ -287,6 +288,7 @@ def _describe_cost(cost):
 
 
 def _first_clause(reason, limit=100):
-    """The library's reason up to its advice (after the first ': '), at most ``limit`` characters."""
-    clause = reason.split(": ")[0]
+    """The library's reason up to its advice (after the first ': '), without its
+    parenthetical asides (a title bar has little room), at most ``limit`` characters."""
+    clause = re.sub(r" \([^()]*\)", "", reason.split(": ")[0])
     return clause if len(clause) <= limit else clause[:limit - 3] + "..."
