@@ -61,6 +61,10 @@ from glinterp.backends import numba_available, use_backend  # noqa: E402
 
 AMBIENT = ("natural", "cardinal", "bezier")
 AGREEMENT = 1e-10
+# The methods with a scipy peer built the same way (the naive pipeline, or Slerp for
+# the geodesic). min_acceleration has no such peer: benchmarks/min_acceleration_build.py
+# times its build and its sampling against the natural method in one run.
+TIMED_METHODS = ("natural", "cardinal", "bezier", "geodesic")
 FRAME_MS = 1000.0 / 60.0
 # The bound for a viewer frame of 10,000 cubes on a software renderer (Mesa's
 # llvmpipe, on one shared core); a GPU draws it in about a millisecond.
@@ -220,7 +224,7 @@ def main_table(sizes, rounds, backends):
     on a shared machine a burst of load then spoils one round of an entry,
     not the entry (nor a ratio).
     """
-    interps = {method: interpolator(method) for method in glinterp.METHODS}
+    interps = {method: interpolator(method) for method in TIMED_METHODS}
     for interp in interps.values():
         interp.sample(2)                                       # build once, outside the timing
     best = {}
@@ -242,7 +246,7 @@ def main_table(sizes, rounds, backends):
     use_backend(None)
     return [dict(backend=backend, method=method, n=n, ms=best[(backend, method, n)],
                  naive_ms=best.get((method, "naive", n)), slerp_ms=best[("slerp", n)])
-            for n in sizes for method in glinterp.METHODS for backend in backends]
+            for n in sizes for method in TIMED_METHODS for backend in backends]
 
 
 def fast_paths(n, backends, rounds):
@@ -344,7 +348,7 @@ def k_scaling(counts, bezier_counts, n, backends):
     rows = []
     for count in sorted(set(counts) | set(bezier_counts)):
         keys = smooth_keys(count, seed=count)
-        for method in glinterp.METHODS:
+        for method in TIMED_METHODS:
             if method == "bezier" and count not in bezier_counts:
                 continue
             if method != "bezier" and count not in counts:
@@ -625,7 +629,7 @@ def main(argv=None):
     agreement = {}
     for backend in backends:
         use_backend(backend)
-        for method in glinterp.METHODS:
+        for method in TIMED_METHODS:
             agreement[f"{backend} {method}"] = check_agreement(method, interpolator(method), 20_001)
         for count in (2, 1000):
             check_agreement("natural", interpolator("natural", smooth_keys(count, seed=count)), 20_001)
