@@ -40,7 +40,7 @@ from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
-__all__ = ["write_poses", "polar_batch", "cubic_rates"]
+__all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates"]
 
 # The numpy path's constants, so that the two backends cannot drift apart.
 _TAU = _polar.TAU
@@ -52,6 +52,8 @@ _COND_MAX = _polar.COND_MAX
 _BEZIER_DIRECT_MAX = 64
 # Samples per block: the block's rows, cofactors and scalars (~30 KB) stay in L1/L2.
 _BLOCK = 128
+#: Matrices per call of :func:`polar_block`.
+BLOCK = _BLOCK
 # Up to this many segments the segment search is a branch-free count.
 _LINEAR_SEARCH_MAX = 16
 
@@ -373,6 +375,24 @@ def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, reject
             return start + bad
         _store(V, m, out, start, gl, inverse)
     return -1
+
+
+@njit(cache=True, nogil=True)
+def polar_block(X, ok, m):
+    """Rotation factors of the first ``m`` (<= BLOCK) matrices of ``X`` (9, BLOCK), in place.
+
+    Row ``e`` of ``X`` holds entry ``e`` (row-major) of every matrix. ``ok[j]``
+    (BLOCK,) is set False where the iteration did not accept matrix ``j``
+    (its column is then garbage: compute it by the exact SVD path).
+    """
+    W = np.empty(_ROWS * _BLOCK)
+    for e in range(9):
+        for j in range(m):
+            W[(_X + e) * _BLOCK + j] = X[e, j]
+    _polar_block(W, ok, m)
+    for e in range(9):
+        for j in range(m):
+            X[e, j] = W[(_X + e) * _BLOCK + j]
 
 
 @njit(cache=True, nogil=True)
