@@ -655,8 +655,10 @@ class Interpolator:
         dtype = _float_dtype(dtype)
         workers = as_workers(workers)
         curve = self._build()
-        out = np.zeros((n, 16), dtype=dtype)
-        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, gl=True, zeroed=True)
+        # np.empty, not np.zeros: a large np.zeros is fresh pages from the OS, whose first
+        # touch costs as much as writing the poses; np.empty reuses the allocator's pages.
+        out = np.empty((n, 16), dtype=dtype)
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, gl=True)
         return out
 
     # ------------------------------------------------------------------
@@ -843,8 +845,8 @@ class Interpolator:
         curve = self._build()
         if order:
             return _curve_rates(curve, np.linspace(*curve.domain, n), order, frame)
-        out = np.zeros((n, 4, 4))
-        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, zeroed=True)
+        out = np.empty((n, 4, 4))           # not np.zeros: see getGLInterpolation
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers)
         return out
 
     def positions(self, n: int) -> np.ndarray:

@@ -28,13 +28,32 @@ the coefficients of ``dt^1..dt^5`` of ``r`` (3 x 5) and of ``dt^0..dt^3`` of
 ``p`` (3 x 4), as :mod:`glinterp.min_acceleration` lays them out).
 """
 
+import math
+
 import numpy as np
 
 try:
     from numba import njit
+    from numba.core import types
+    from numba.extending import intrinsic
 except ImportError:        # the module stays importable (and its doctests run) without the
     def njit(*args, **options):   # extra; backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
+    _sqrt = math.sqrt
+else:
+    @intrinsic
+    def _sqrt(typing_context, x):
+        """``sqrt(x)`` as LLVM's ``llvm.sqrt`` intrinsic, which vectorises: numba's
+        ``math.sqrt``/``np.sqrt`` call libm's ``sqrt``, which may set ``errno`` and so
+        keeps every loop that contains it scalar."""
+        if not isinstance(x, types.Float):
+            return None
+
+        def codegen(context, builder, signature, arguments):
+            function = builder.module.declare_intrinsic("llvm.sqrt", [arguments[0].type])
+            return builder.call(function, arguments)
+        return x(x), codegen
+
 
 from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
@@ -44,134 +63,220 @@ __all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates"]
 
 # The numpy path's constants, so that the two backends cannot drift apart.
 _TAU = _polar.TAU
-_SCALED_STEPS = _polar.SCALED_STEPS
+# The kernels scale step 0 only (Frobenius); glinterp/_polar.py also scales step 1, by
+# det^(-1/3). A cube root does not vectorise, and a scaled pass here costs two unscaled
+# ones (two square roots and two more divisions per matrix), while on the paper's curves
+# dropping the second scaling adds at most one unscaled step: 1.16 against 1.31 ms per
+# 100,000 natural samples (benchmarks/bench.py reports the whole path). Both plans
+# converge to the polar factor (~1e-15), so the backends still agree to 1e-12.
+_SCALED_STEPS = 1
 _MAX_STEPS = _polar.MAX_STEPS
 _DET_MIN = _polar.DET_MIN
 _DET_MAX = _polar.DET_MAX
 _COND_MAX = _polar.COND_MAX
 _BEZIER_DIRECT_MAX = 64
-# Samples per block: the block's rows, cofactors and scalars (~30 KB) stay in L1/L2.
-_BLOCK = 128
-#: Matrices per call of :func:`polar_block`.
-BLOCK = _BLOCK
+#: Samples per block (and matrices per call of :func:`polar_block`): the block's
+#: work space (16 rows, 16 KB) stays in L1.
+BLOCK = 128
+# (-1)^i / (2i + 1)!, i = 0..10: the Taylor coefficients of sin(y) / y in y^2.
+_SINE_TAYLOR = np.array([(-1.0) ** i / float(np.prod(np.arange(1, 2 * i + 2, dtype=np.float64)))
+                         for i in range(11)])
 # Up to this many segments the segment search is a branch-free count.
 _LINEAR_SEARCH_MAX = 16
 
+# The block's work space is one flat array of rows of BLOCK numbers, row r starting at
+# r * BLOCK: with constant row offsets and loops over all BLOCK columns (a short last
+# block is padded with identities) the compiler proves that the rows never overlap and
+# vectorises every loop along the block, across matrices.
+_P = 0              # rows 0..2: translation
+_X = 3              # rows 3..11: the 3x3 matrices, row-major
+_ACCEPTED = 12      # 1.0 where the Newton iteration accepts the matrix
+_FROZEN = 13        # 1.0 once a matrix has stopped
+_T = 14             # the block's parameters (a short block repeats its last one)
+_DT = 15            # their offsets in their segments
+_ROWS = 16
 
-# The block's work space is one flat array of rows of _BLOCK numbers: row r of the
-# block starts at r * _BLOCK. With one base pointer and constant row offsets the
-# compiler sees that the rows never overlap and vectorises the loops along the block.
-_P = 0          # rows 0..2: translation; rows 3..11: the 3x3 matrices, row-major
-_X = 3
-_C = 12         # rows 12..20: cofactors
-_DET = 21
-_G = 22         # the step's scaling, 0 for a matrix that has stopped
-_A = 23
-_B = 24
-_SQUARES = 25
-_DONE = 26
-_ROWS = 27
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _cofactors(W, m):
-    """Cofactors and determinants of the block's first ``m`` matrices."""
-    B = _BLOCK
-    x, c = _X * B, _C * B
-    for j in range(m):
-        x0, x1, x2 = W[x + j], W[x + B + j], W[x + 2 * B + j]
-        x3, x4, x5 = W[x + 3 * B + j], W[x + 4 * B + j], W[x + 5 * B + j]
-        x6, x7, x8 = W[x + 6 * B + j], W[x + 7 * B + j], W[x + 8 * B + j]
-        c0 = x4 * x8 - x5 * x7
-        c1 = x5 * x6 - x3 * x8
-        c2 = x3 * x7 - x4 * x6
-        W[c + j] = c0
-        W[c + B + j] = c1
-        W[c + 2 * B + j] = c2
-        W[c + 3 * B + j] = x7 * x2 - x8 * x1
-        W[c + 4 * B + j] = x8 * x0 - x6 * x2
-        W[c + 5 * B + j] = x6 * x1 - x7 * x0
-        W[c + 6 * B + j] = x1 * x5 - x2 * x4
-        W[c + 7 * B + j] = x2 * x3 - x0 * x5
-        W[c + 8 * B + j] = x0 * x4 - x1 * x3
-        W[_DET * B + j] = x0 * c0 + x1 * c1 + x2 * c2
+# Compiler options of every kernel. error_model="numpy": a float division by zero gives
+# inf (screened out below) instead of a Python exception, whose test on every division
+# would keep the loops scalar. fastmath={"contract"} only lets the compiler fuse a
+# multiply and an add into one FMA (one rounding instead of two); everything else
+# stays IEEE (no reassociation; NaN and inf honoured).
+_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+_INLINE = dict(_OPTIONS, inline="always")
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _newton_step(W, m):
-    """``X <- (g X + cof(X) / (g det X)) / 2`` for the block's first ``m`` matrices
-    (``g = 0``: the matrix has stopped, ``X <- 1 X + 0 cof``, unchanged)."""
-    B = _BLOCK
-    for j in range(m):
-        g = W[_G * B + j]
-        stopped = g == 0.0
-        W[_A * B + j] = 1.0 if stopped else 0.5 * g
-        W[_B * B + j] = 0.0 if stopped else 0.5 / (g * W[_DET * B + j])
-    for e in range(9):
-        x, c = (_X + e) * B, (_C + e) * B
-        for j in range(m):
-            W[x + j] = W[_A * B + j] * W[x + j] + W[_B * B + j] * W[c + j]
+@njit(**_OPTIONS)
+def polar_block(X, ok, m):
+    """Rotation factors of the first ``m`` (<= BLOCK) matrices of ``X`` (9, BLOCK), in place.
 
-
-@njit(cache=True, nogil=True)
-def _polar_block(W, ok, m):
-    """Replace the block's first ``m`` matrices by their rotation factors; ``ok[j]``
-    False where not accepted (that matrix is garbage).
-
-    Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``):
-    Frobenius scaling at step 0, determinant scaling at step 1, none later;
-    each matrix stops after the step at which its ``det X - 1 <= TAU`` (see
-    :mod:`glinterp._polar`; the numpy path stops per chunk, when all have
-    passed: the extra steps change a converged matrix by rounding only). Per
-    matrix, so that a sample's result does not depend on its neighbours:
-    sorted or not, whatever the number of workers, it is the same.
+    Row ``e`` of ``X`` holds entry ``e`` (row-major) of every matrix. ``ok[j]``
+    (BLOCK,) is set False where the iteration did not accept matrix ``j``
+    (its column is then garbage: compute it by the exact SVD path). The
+    iteration is :func:`_polar_rows`'s.
     """
-    B = _BLOCK
-    _cofactors(W, m)
-    for j in range(m):
-        W[_SQUARES * B + j] = 0.0
-        W[_G * B + j] = 0.0
+    W = np.empty(_ROWS * BLOCK)
     for e in range(9):
-        x, c = (_X + e) * B, (_C + e) * B
         for j in range(m):
-            W[_SQUARES * B + j] += W[x + j] * W[x + j]
-            W[_G * B + j] += W[c + j] * W[c + j]          # ||cof||_F^2, for the Frobenius scaling
+            W[(_X + e) * BLOCK + j] = X[e, j]
+    _pad(W, m)
+    _polar_rows(W)
+    for e in range(9):
+        for j in range(m):
+            X[e, j] = W[(_X + e) * BLOCK + j]
     for j in range(m):
-        det, squares = W[_DET * B + j], W[_SQUARES * B + j]
-        ok[j] = det > _DET_MIN and det < _DET_MAX and squares * np.sqrt(squares) <= _COND_MAX * det
-    for j in range(m):
-        if not ok[j]:           # iterate harmlessly on the identity
-            for e in range(9):
-                W[(_X + e) * B + j] = 1.0 if e % 4 == 0 else 0.0
-                W[(_C + e) * B + j] = W[(_X + e) * B + j]
-            W[_DET * B + j] = 1.0
-            W[_G * B + j] = 3.0
-            W[_SQUARES * B + j] = 3.0
-    for j in range(m):
-        W[_G * B + j] = np.sqrt(np.sqrt(W[_G * B + j] / W[_SQUARES * B + j]) / W[_DET * B + j])
-        W[_DONE * B + j] = 0.0
-    _newton_step(W, m)
+        ok[j] = W[_ACCEPTED * BLOCK + j] != 0.0
+
+
+@njit(**_INLINE)
+def _pad(W, m):
+    """Columns ``m..BLOCK`` of a short block: identity rotations at the origin."""
+    for j in range(m, BLOCK):
+        for r in range(12):
+            W[r * BLOCK + j] = 1.0 if r in (_X, _X + 4, _X + 8) else 0.0
+
+
+@njit(**_INLINE)
+def _pick(condition, a, b):
+    """``a if condition else b`` of values already computed: a select, not a branch."""
+    return a if condition else b
+
+
+@njit(**_INLINE)
+def _matrix(W, j):
+    """Matrix ``j`` of the block, its cofactors and its determinant."""
+    x0, x1, x2 = W[_X * BLOCK + j], W[(_X + 1) * BLOCK + j], W[(_X + 2) * BLOCK + j]
+    x3, x4, x5 = W[(_X + 3) * BLOCK + j], W[(_X + 4) * BLOCK + j], W[(_X + 5) * BLOCK + j]
+    x6, x7, x8 = W[(_X + 6) * BLOCK + j], W[(_X + 7) * BLOCK + j], W[(_X + 8) * BLOCK + j]
+    c0 = x4 * x8 - x5 * x7
+    c1 = x5 * x6 - x3 * x8
+    c2 = x3 * x7 - x4 * x6
+    c3 = x7 * x2 - x8 * x1
+    c4 = x8 * x0 - x6 * x2
+    c5 = x6 * x1 - x7 * x0
+    c6 = x1 * x5 - x2 * x4
+    c7 = x2 * x3 - x0 * x5
+    c8 = x0 * x4 - x1 * x3
+    det = x0 * c0 + x1 * c1 + x2 * c2
+    return (x0, x1, x2, x3, x4, x5, x6, x7, x8), (c0, c1, c2, c3, c4, c5, c6, c7, c8), det
+
+
+@njit(**_INLINE)
+def _squares(v):
+    return (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3] + v[4] * v[4] + v[5] * v[5]
+            + v[6] * v[6] + v[7] * v[7] + v[8] * v[8])
+
+
+@njit(**_INLINE)
+def _frobenius_scale(x, c, det):
+    """``g = (||X^-1||_F / ||X||_F)^(1/2)`` (``X^-1 = cof^T / det``) and ``1 / (g det)``,
+    with one division for ``g``: ``g^2 = sqrt(|cof|^2 |X|^2) / (|X|^2 det)``."""
+    squares = _squares(x)
+    g = _sqrt(_sqrt(_squares(c) * squares) / (squares * det))
+    return g, 1.0 / (g * det)
+
+
+@njit(**_INLINE)
+def _set_matrix(W, j, x, c, a, b):
+    """Matrix ``j`` <- ``(a x + b c) / 2``."""
+    for e in range(9):
+        W[(_X + e) * BLOCK + j] = 0.5 * (a * x[e] + b * c[e])
+
+
+@njit(**_OPTIONS)
+def _polar_rows(W):
+    """Replace every matrix of the block by its rotation factor; row ``_ACCEPTED``
+    says which ones the iteration accepts (the others hold garbage).
+
+    Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``) as in
+    :mod:`glinterp._polar` (the same screening, stopping rule and step limit),
+    with Frobenius scaling at both scaled steps: the numpy path scales step 1
+    by ``det^(-1/3)``, but a cube root does not vectorise, and both plans take
+    the same steps on the paper's curves (3.8 per block of the natural curve)
+    and converge to the polar factor to ~1e-15. Each matrix stops after the
+    step at which its ``det X - 1 <= TAU``; a stopped matrix takes the step
+    ``X <- X`` (a select), so a sample's result does not depend on its
+    neighbours: sorted or not, whatever the number of workers, it is the same.
+    Every flag is a float and every test a select, so that each pass is one
+    branch-free loop along the block; the count of matrices still iterating is
+    an integer sum (a float one could not be reordered, and so vectorised).
+    """
+    for j in range(BLOCK):
+        x, c, det = _matrix(W, j)
+        squares = _squares(x)
+        good = (det > _DET_MIN) & (det < _DET_MAX) & (squares * _sqrt(squares) <= _COND_MAX * det)
+        g, h = _frobenius_scale(x, c, det)
+        # Selects, not products: an excluded matrix may hold inf or NaN here. It becomes
+        # the identity, frozen.
+        for e in range(9):
+            W[(_X + e) * BLOCK + j] = _pick(good, 0.5 * (g * x[e] + h * c[e]), 1.0 if e % 4 == 0 else 0.0)
+        W[_ACCEPTED * BLOCK + j] = _pick(good, 1.0, 0.0)
+        W[_FROZEN * BLOCK + j] = _pick(good, 0.0, 1.0)
     for step in range(1, _MAX_STEPS):
-        _cofactors(W, m)
-        remaining = 0
-        for j in range(m):
-            if W[_DONE * B + j] != 0.0:
-                W[_G * B + j] = 0.0
-                continue
-            det = W[_DET * B + j]
-            last = det - 1.0 <= _TAU or step == _MAX_STEPS - 1
-            if last:
-                ok[j] = ok[j] and det - 1.0 <= _TAU
-                W[_DONE * B + j] = 1.0
-            else:
-                remaining += 1
-            W[_G * B + j] = 1.0 / np.cbrt(det) if step < _SCALED_STEPS and not last else 1.0
-        _newton_step(W, m)
+        final = step == _MAX_STEPS - 1
+        if step < _SCALED_STEPS:
+            remaining = _scaled_pass(W, final)
+        else:
+            remaining = _plain_pass(W, final)
         if remaining == 0:
             return
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_INLINE)
+def _stop_test(W, j, det, final):
+    """Whether matrix ``j`` still iterates, and whether it takes this step as its last."""
+    still = W[_FROZEN * BLOCK + j] == 0.0
+    passed = det - 1.0 <= _TAU
+    # A matrix that reaches the step limit without passing is not accepted.
+    W[_ACCEPTED * BLOCK + j] = _pick(still & final & ~passed, 0.0, W[_ACCEPTED * BLOCK + j])
+    going_on = still & ~(passed | final)
+    W[_FROZEN * BLOCK + j] = _pick(going_on, 0.0, 1.0)
+    return still, passed | final, _pick(going_on, 1, 0)
+
+
+@njit(**_INLINE)
+def _rough_frobenius_scale(x, c, det):
+    """:func:`_frobenius_scale` in float32, ~4x cheaper (divisions and square roots
+    dominate a pass). A scaled step ``X <- (a X + b cof(X)) / 2`` keeps the
+    singular vectors for any ``a, b > 0``, so rounding ``g`` and ``1 / (g det)``
+    changes only how fast the singular values approach 1, not the limit. From
+    step 1 on every singular value lies in [1, cond^(1/2)] with cond <= COND_MAX
+    (see the screen), so every term below is within float32's range."""
+    squares = np.float32(_squares(x))
+    cofactor_squares = np.float32(_squares(c))
+    det32 = np.float32(det)
+    g = _sqrt(_sqrt(cofactor_squares * squares) / (squares * det32))
+    return np.float64(g), np.float64(np.float32(1.0) / (g * det32))
+
+
+@njit(**_OPTIONS)
+def _scaled_pass(W, final):
+    """A Frobenius-scaled step of every matrix still iterating (unscaled if it is its
+    last); returns how many go on."""
+    remaining = 0
+    for j in range(BLOCK):
+        x, c, det = _matrix(W, j)
+        still, last, going_on = _stop_test(W, j, det, final)
+        g, h = _rough_frobenius_scale(x, c, det)
+        g = _pick(last, 1.0, g)
+        h = _pick(last, 1.0 / det, h)
+        _set_matrix(W, j, x, c, _pick(still, g, 2.0), _pick(still, h, 0.0))
+        remaining += going_on
+    return remaining
+
+
+@njit(**_OPTIONS)
+def _plain_pass(W, final):
+    """An unscaled step of every matrix still iterating; returns how many go on."""
+    remaining = 0
+    for j in range(BLOCK):
+        x, c, det = _matrix(W, j)
+        still, last, going_on = _stop_test(W, j, det, final)
+        _set_matrix(W, j, x, c, _pick(still, 1.0, 2.0), _pick(still, 1.0 / det, 0.0))
+        remaining += going_on
+    return remaining
+
+
+@njit(**_INLINE)
 def _segment(breaks, value, hint):
     """Segment ``k`` with ``breaks[k] <= value < breaks[k + 1]``, clipped to the ends
     (as ``searchsorted(side="right") - 1``); ``hint`` is tried first (sorted input)."""
@@ -195,7 +300,7 @@ def _segment(breaks, value, hint):
     return min(max(lo - 1, 0), last)
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _bezier_weights(s, extra, w):
     """Bernstein weights of degree ``w.size - 1`` at ``s`` into ``w``; ``extra`` holds the
     binomial coefficients, or their logarithms beyond 64 control points."""
@@ -223,9 +328,9 @@ def _bezier_weights(s, extra, w):
         power *= r
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _rotation_vector_pose(table, k, dt, V, j):
-    """Column ``j`` of ``V``: ``p(dt)``, then ``R_k exp(hat(r(dt)))`` row-major (see module notes).
+@njit(**_INLINE)
+def _rotation_vector_pose(table, k, dt, W, j):
+    """Column ``j`` of the block: ``p(dt)``, then ``R_k exp(hat(r(dt)))`` row-major (see module notes).
 
     ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = |r|^2``,
     ``A = sin(theta) / theta`` and ``B = (sin(theta / 2) / (theta / 2))^2 / 2``
@@ -240,9 +345,9 @@ def _rotation_vector_pose(table, k, dt, V, j):
         position = table[k, 24 + 4 * a + 3, 0]
         for q in range(2, -1, -1):
             position = position * dt + table[k, 24 + 4 * a + q, 0]
-        V[a * _BLOCK + j] = position
+        W[(_P + a) * BLOCK + j] = position
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
-    theta = np.sqrt(s)
+    theta = _sqrt(s)
     if theta == 0.0:
         A = 1.0
         half = 1.0
@@ -261,38 +366,122 @@ def _rotation_vector_pose(table, k, dt, V, j):
     E[5], E[7] = yz - A * r[0], yz + A * r[0]
     for a in range(3):
         for b in range(3):
-            V[(3 + 3 * a + b) * _BLOCK + j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
+            W[(_X + 3 * a + b) * BLOCK + j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
                 + table[k, 3 * a + 2, 0] * E[6 + b]
 
 
-@njit(cache=True, nogil=True)
-def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
-    """The 12 evaluated rows of the block (``V[r * _BLOCK + j]``) at ``t[start:start + m]``."""
-    if kind == CUBIC:
-        for j in range(m):
-            k = segments[j]
-            dt = t[start + j] - breaks[k]
-            dt2 = dt * dt
-            dt3 = dt2 * dt
+@njit(**_OPTIONS)
+def _block_segments(t, start, m, breaks, segments, W, hint):
+    """Copy the block's parameters into row ``_T`` (padded with the last one) and find
+    their segments. Returns the block's segment if all its samples lie in one (the
+    common case for sorted ``t``: one vectorised test, no search per sample), else
+    -1 with each sample's segment in ``segments``."""
+    for j in range(m):
+        W[_T * BLOCK + j] = t[start + j]
+    for j in range(m, BLOCK):
+        W[_T * BLOCK + j] = t[start + m - 1]
+    last = breaks.size - 2
+    k = _segment(breaks, t[start], hint)
+    lo = breaks[k] if k > 0 else -np.inf
+    hi = breaks[k + 1] if k < last else np.inf
+    inside = 0
+    for j in range(BLOCK):
+        value = W[_T * BLOCK + j]
+        inside += _pick((value >= lo) & (value < hi), 1, 0)
+    if inside == BLOCK:
+        return k
+    for j in range(m):
+        k = _segment(breaks, t[start + j], k)
+        segments[j] = k
+    for j in range(m, BLOCK):
+        segments[j] = segments[m - 1]
+    return -1
+
+
+@njit(**_OPTIONS)
+def _cubic_rows(k, segments, breaks, table, W):
+    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order):
+    all in segment ``k``, or (``k`` = -1) each in its own."""
+    if k >= 0:
+        # Sorted samples: a block mostly lies in one segment, whose coefficients are then
+        # loop constants, and each row is one vectorised Horner loop.
+        origin = breaks[k]
+        for j in range(BLOCK):
+            W[_DT * BLOCK + j] = W[_T * BLOCK + j] - origin
+        for r in range(12):
+            c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
+            for j in range(BLOCK):
+                dt = W[_DT * BLOCK + j]
+                W[r * BLOCK + j] = ((c0 * dt + c1) * dt + c2) * dt + c3
+        return
+    for j in range(BLOCK):
+        k = segments[j]
+        dt = W[_T * BLOCK + j] - breaks[k]
+        for r in range(12):
+            W[r * BLOCK + j] = ((table[k, r, 0] * dt + table[k, r, 1]) * dt + table[k, r, 2]) * dt \
+                + table[k, r, 3]
+
+
+@njit(**_INLINE)
+def _sine(x):
+    """``sin(x)`` for ``x`` in [0, pi] (a geodesic's angles), to ~2e-16: the odd Taylor
+    polynomial of degree 21 on ``min(x, pi - x)`` (its next term is < 2e-18 at pi / 2).
+    Unlike libm's ``sin`` it vectorises."""
+    y = _pick(x <= 0.5 * np.pi, x, np.pi - x)
+    y2 = y * y
+    value = _SINE_TAYLOR[10]
+    for i in range(9, -1, -1):
+        value = value * y2 + _SINE_TAYLOR[i]
+    return value * y
+
+
+@njit(**_INLINE)
+def _geodesic_row_terms(W, j, start_time, inverse_length, angle):
+    """``(u, sin(u theta), 1 - cos(u theta))`` of sample ``j`` (``1 - cos = 2 sin^2(phi/2)``:
+    no cancellation)."""
+    u = (W[_T * BLOCK + j] - start_time) * inverse_length
+    phi = u * angle
+    half = _sine(0.5 * phi)
+    return u, _sine(phi), 2.0 * half * half
+
+
+@njit(**_OPTIONS)
+def _geodesic_rows(k, segments, breaks, table, angles, W):
+    """The piecewise geodesic's 12 rows (basis ``[1, sin(u theta), 1 - cos(u theta), u]``):
+    all samples in segment ``k``, or (``k`` = -1) each in its own."""
+    if k >= 0:
+        inverse_length = 1.0 / (breaks[k + 1] - breaks[k])
+        for j in range(BLOCK):
+            u, sine, versine = _geodesic_row_terms(W, j, breaks[k], inverse_length, angles[k])
             for r in range(12):
-                V[r * _BLOCK + j] = (table[k, r, 0] * dt3 + table[k, r, 1] * dt2 + table[k, r, 2] * dt
-                                     + table[k, r, 3])
-    elif kind == GEODESIC:
-        for j in range(m):
-            k = segments[j]
-            u = (t[start + j] - breaks[k]) / (breaks[k + 1] - breaks[k])
-            phi = u * extra[k]
-            sine = np.sin(phi)
-            half = np.sin(0.5 * phi)
-            versine = 2.0 * half * half         # 1 - cos(phi), no cancellation
-            for r in range(12):
-                V[r * _BLOCK + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
+                W[r * BLOCK + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
                     + table[k, r, 3] * u
+        return
+    for j in range(BLOCK):
+        k = segments[j]
+        u, sine, versine = _geodesic_row_terms(W, j, breaks[k], 1.0 / (breaks[k + 1] - breaks[k]), angles[k])
+        for r in range(12):
+            W[r * BLOCK + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
+                + table[k, r, 3] * u
+
+
+@njit(**_OPTIONS)
+def _rows(kind, t, start, m, k, segments, breaks, table, extra, weights, W):
+    """The 12 evaluated rows of the block at ``t[start:start + m]``: translation, then
+    the rotation block row-major (rows ``_P``, ``_X`` of ``W``). The samples lie in
+    segment ``k``, or (``k`` = -1) in ``segments``."""
+    if kind == CUBIC:
+        _cubic_rows(k, segments, breaks, table, W)
+        return
+    if k >= 0:
+        for j in range(m):
+            segments[j] = k
+    if kind == GEODESIC:
+        _geodesic_rows(k, segments, breaks, table, extra, W)
     elif kind == ROTATION_VECTOR:
         for j in range(m):
             k = segments[j]
-            dt = t[start + j] - breaks[k]
-            _rotation_vector_pose(table, k, dt, V, j)
+            _rotation_vector_pose(table, k, t[start + j] - breaks[k], W, j)
     else:
         for j in range(m):
             s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])
@@ -301,118 +490,104 @@ def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
                 total = 0.0
                 for i in range(weights.size):
                     total += table[0, r, i] * weights[i]
-                V[r * _BLOCK + j] = total
+                W[r * BLOCK + j] = total
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _rotated_back(V, a, j):
-    """Entry ``a`` of ``R^T p`` for sample ``j`` of the block."""
-    B = _BLOCK
-    return V[(3 + a) * B + j] * V[j] + V[(6 + a) * B + j] * V[B + j] + V[(9 + a) * B + j] * V[2 * B + j]
-
-
-@njit(cache=True, nogil=True)
-def _store(V, m, out, start, gl, inverse):
-    """Write the block's poses ``[[R, p], [0, 1]]`` (``V``: p, then R row-major), or
-    their inverses, into rows ``start:start + m`` of ``out`` (n, 16): math
-    convention, or column-major when ``gl``."""
-    for j in range(m):
-        i = start + j
+@njit(**_OPTIONS)
+def _invert(W):
+    """Translation rows <- ``-R^T p`` (the rotation rows hold ``R``)."""
+    for j in range(BLOCK):
+        p0, p1, p2 = W[_P * BLOCK + j], W[(_P + 1) * BLOCK + j], W[(_P + 2) * BLOCK + j]
         for a in range(3):
-            for b in range(3):
-                value = V[(3 + 3 * b + a) * _BLOCK + j] if inverse else V[(3 + 3 * a + b) * _BLOCK + j]
-                out[i, 4 * b + a if gl else 4 * a + b] = value
-            if inverse:      # -R^T p: entry a is -sum_b R[b, a] p[b]
-                p = -_rotated_back(V, a, j)
-            else:
-                p = V[a * _BLOCK + j]
-            out[i, 12 + a if gl else 4 * a + 3] = p
-        for b in range(3):
-            out[i, 4 * b + 3 if gl else 12 + b] = 0.0
-        out[i, 15] = 1.0
+            W[(_P + a) * BLOCK + j] = -(W[(_X + a) * BLOCK + j] * p0 + W[(_X + 3 + a) * BLOCK + j] * p1
+                                        + W[(_X + 6 + a) * BLOCK + j] * p2)
 
 
-@njit(cache=True, nogil=True)
-def _first_not_finite(V, m, ok, inverse):
-    """Index in the block of the first pose whose translation is not finite, or -1
-    (for ``inverse`` also ``-R^T p``, on the accepted samples)."""
+@njit(**_OPTIONS)
+def _first_not_finite(W, m):
+    """Index in the block of the first pose whose translation is not finite, or -1."""
+    finite = 0
+    for j in range(BLOCK):
+        # x - x is 0 for a finite x and NaN for inf or NaN: one test for both.
+        for a in range(3):
+            value = W[(_P + a) * BLOCK + j]
+            finite += _pick(value - value == 0.0, 1, 0)
+    if finite == 3 * BLOCK:
+        return -1
     for j in range(m):
         for a in range(3):
-            value = V[a * _BLOCK + j]
-            if inverse and ok[j]:
-                value = _rotated_back(V, a, j)
-            if not np.isfinite(value):
+            if not np.isfinite(W[(_P + a) * BLOCK + j]):
                 return j
     return -1
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
+def _store(W, m, out, start, gl, inverse):
+    """Write the block's poses ``[[R, p], [0, 1]]`` (with ``inverse``, ``[[R^T, p]]``:
+    the translation rows then hold ``-R^T p``) into rows ``start:start + m`` of
+    ``out`` (n * 16,): math convention, or column-major when ``gl``."""
+    transposed = gl != inverse            # entry (a, b) of R goes to 4 b + a
+    for j in range(m):
+        o = 16 * (start + j)
+        for a in range(3):
+            for b in range(3):
+                out[o + (4 * b + a if transposed else 4 * a + b)] = W[(_X + 3 * a + b) * BLOCK + j]
+            out[o + (12 + a if gl else 4 * a + 3)] = W[(_P + a) * BLOCK + j]
+            out[o + (4 * a + 3 if gl else 12 + a)] = 0.0
+        out[o + 15] = 1.0
+
+
+@njit(**_OPTIONS)
 def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, rejected):
-    """Evaluate, project (if ``project``) and write the poses at ``t`` (n,) into ``out`` (n, 16).
+    """Evaluate, project (if ``project``) and write the poses at ``t`` (n,) into ``out`` (n * 16,).
 
     ``rejected[i]`` is set to True where the Newton iteration did not accept
     the sample (its row is garbage; the caller recomputes it exactly).
     Returns the index of the first sample whose translation is not finite, or -1.
     """
-    V = np.empty(_ROWS * _BLOCK)
-    ok = np.ones(_BLOCK, dtype=np.bool_)
-    segments = np.zeros(_BLOCK, dtype=np.int64)
+    W = np.empty(_ROWS * BLOCK)
+    segments = np.zeros(BLOCK, dtype=np.int64)
     weights = np.empty(table.shape[2] if kind == BEZIER else 1)
-    k = 0
-    for start in range(0, t.size, _BLOCK):
-        m = min(_BLOCK, t.size - start)
+    hint = 0
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
+        segment = -1
         if kind != BEZIER:
-            for j in range(m):
-                k = _segment(breaks, t[start + j], k)
-                segments[j] = k
-        _rows(kind, t, start, m, segments, breaks, table, extra, weights, V)
+            segment = _block_segments(t, start, m, breaks, segments, W, hint)
+            hint = segment if segment >= 0 else segments[m - 1]
+        _rows(kind, t, start, m, segment, segments, breaks, table, extra, weights, W)
+        _pad(W, m)
         if project:
-            _polar_block(V, ok, m)
+            _polar_rows(W)
             for j in range(m):
-                rejected[start + j] = not ok[j]
-        bad = _first_not_finite(V, m, ok, inverse)
+                rejected[start + j] = W[_ACCEPTED * BLOCK + j] == 0.0
+        if inverse:
+            _invert(W)
+        bad = _first_not_finite(W, m)
         if bad >= 0:
             return start + bad
-        _store(V, m, out, start, gl, inverse)
+        _store(W, m, out, start, gl, inverse)
     return -1
 
 
-@njit(cache=True, nogil=True)
-def polar_block(X, ok, m):
-    """Rotation factors of the first ``m`` (<= BLOCK) matrices of ``X`` (9, BLOCK), in place.
-
-    Row ``e`` of ``X`` holds entry ``e`` (row-major) of every matrix. ``ok[j]``
-    (BLOCK,) is set False where the iteration did not accept matrix ``j``
-    (its column is then garbage: compute it by the exact SVD path).
-    """
-    W = np.empty(_ROWS * _BLOCK)
-    for e in range(9):
-        for j in range(m):
-            W[(_X + e) * _BLOCK + j] = X[e, j]
-    _polar_block(W, ok, m)
-    for e in range(9):
-        for j in range(m):
-            X[e, j] = W[(_X + e) * _BLOCK + j]
-
-
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def polar_batch(M, out, rejected):
     """Rotation factors of ``M`` (n, 9) into ``out`` (n, 9); ``rejected`` as in :func:`write_poses`."""
-    W = np.empty(_ROWS * _BLOCK)
-    ok = np.empty(_BLOCK, dtype=np.bool_)
-    for start in range(0, M.shape[0], _BLOCK):
-        m = min(_BLOCK, M.shape[0] - start)
+    W = np.empty(_ROWS * BLOCK)
+    for start in range(0, M.shape[0], BLOCK):
+        m = min(BLOCK, M.shape[0] - start)
         for j in range(m):
             for e in range(9):
-                W[(_X + e) * _BLOCK + j] = M[start + j, e]
-        _polar_block(W, ok, m)
+                W[(_X + e) * BLOCK + j] = M[start + j, e]
+        _pad(W, m)
+        _polar_rows(W)
         for j in range(m):
-            rejected[start + j] = not ok[j]
+            rejected[start + j] = W[_ACCEPTED * BLOCK + j] == 0.0
             for e in range(9):
-                out[start + j, e] = W[(_X + e) * _BLOCK + j]
+                out[start + j, e] = W[(_X + e) * BLOCK + j]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_INLINE)
 def _tmul3(X, Y, out):
     """``out = X^T Y`` for row-major 3x3 (9,) arrays."""
     for i in range(3):
@@ -420,7 +595,7 @@ def _tmul3(X, Y, out):
             out[3 * i + j] = X[i] * Y[j] + X[3 + i] * Y[3 + j] + X[6 + i] * Y[6 + j]
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     """Angular and linear rates of a projected piecewise cubic (see
     ``glinterp.curve_derivatives.ppoly_rates``, whose numpy path this follows).
@@ -432,9 +607,8 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     the sample (the caller recomputes it). Returns the index of the first
     sample on the singular set of the projection (no derivative), or -1.
     """
-    V = np.empty(_ROWS * _BLOCK)
-    ok = np.ones(_BLOCK, dtype=np.bool_)
-    segments = np.zeros(_BLOCK, dtype=np.int64)
+    V = np.empty(_ROWS * BLOCK)
+    segments = np.zeros(BLOCK, dtype=np.int64)
     B0, B1, B2 = np.empty(9), np.empty(9), np.empty(9)
     Q, S, C1, C2, T, N, P1, P2 = (np.empty(9), np.empty(9), np.empty(9), np.empty(9), np.empty(9),
                                   np.empty(9), np.empty(9), np.empty(9))
@@ -443,20 +617,21 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     w = np.empty((3, 3))            # w_1, w_2 (row 0 unused)
     rate = np.empty(3)
     k = 0
-    for start in range(0, t.size, _BLOCK):
-        m = min(_BLOCK, t.size - start)
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
         for j in range(m):
             k = _segment(breaks, t[start + j], k)
             segments[j] = k
             dt = t[start + j] - breaks[k]
             for e in range(9):
-                V[(_X + e) * _BLOCK + j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt \
+                V[(_X + e) * BLOCK + j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt \
                     + table[k, e, 3]
-        _polar_block(V, ok, m)
+        _pad(V, m)
+        _polar_rows(V)
         for j in range(m):
             i = start + j
-            rejected[i] = not ok[j]
-            if not ok[j]:
+            rejected[i] = V[_ACCEPTED * BLOCK + j] == 0.0
+            if rejected[i]:
                 continue
             k = segments[j]
             dt = t[i] - breaks[k]
@@ -470,7 +645,7 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
                 else:
                     p[0, e - 9], p[1, e - 9], p[2, e - 9] = value, first, second
             for e in range(9):
-                Q[e] = V[(_X + e) * _BLOCK + j]
+                Q[e] = V[(_X + e) * BLOCK + j]
             # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
             _tmul3(Q, B0, T)
             for a in range(3):
