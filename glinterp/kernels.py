@@ -83,9 +83,12 @@ _SINE_TAYLOR = np.array([(-1.0) ** i / float(np.prod(np.arange(1, 2 * i + 2, dty
                          for i in range(11)])
 # Up to this many segments the segment search is a branch-free count.
 _LINEAR_SEARCH_MAX = 16
+# A block whose samples span fewer segments than this is evaluated one segment at a
+# time (vectorised passes); beyond, each sample gathers its own coefficients.
+_MASKED_SEGMENTS = 4
 
 # The block's work space is one flat array of rows of BLOCK numbers, row r starting at
-# r * BLOCK: with constant row offsets and loops over all BLOCK columns (a short last
+# r * _STRIDE: with constant row offsets and loops over all BLOCK columns (a short last
 # block is padded with identities) the compiler proves that the rows never overlap and
 # vectorises every loop along the block, across matrices.
 _P = 0              # rows 0..2: translation
@@ -95,6 +98,11 @@ _FROZEN = 13        # 1.0 once a matrix has stopped
 _T = 14             # the block's parameters (a short block repeats its last one)
 _DT = 15            # their offsets in their segments
 _ROWS = 16
+# Row stride: BLOCK plus 8 numbers, so that rows are never a multiple of 4 KB apart.
+# At a stride of 1 KB, rows r and r + 4 alias in the CPU's store-to-load check (it
+# compares address bits below 4 KB), and the passes, which load nine rows and store
+# nine, stalled on false dependencies: up to 1.5x slower, by the arrays' placement.
+_STRIDE = BLOCK + 8
 
 # Compiler options of every kernel. error_model="numpy": a float division by zero gives
 # inf (screened out below) instead of a Python exception, whose test on every division
@@ -114,17 +122,17 @@ def polar_block(X, ok, m):
     (its column is then garbage: compute it by the exact SVD path). The
     iteration is :func:`_polar_rows`'s.
     """
-    W = np.empty(_ROWS * BLOCK)
+    W = np.empty(_ROWS * _STRIDE)
     for e in range(9):
         for j in range(m):
-            W[(_X + e) * BLOCK + j] = X[e, j]
+            W[(_X + e) * _STRIDE + j] = X[e, j]
     _pad(W, m)
     _polar_rows(W)
     for e in range(9):
         for j in range(m):
-            X[e, j] = W[(_X + e) * BLOCK + j]
+            X[e, j] = W[(_X + e) * _STRIDE + j]
     for j in range(m):
-        ok[j] = W[_ACCEPTED * BLOCK + j] != 0.0
+        ok[j] = W[_ACCEPTED * _STRIDE + j] != 0.0
 
 
 @njit(**_INLINE)
@@ -132,7 +140,7 @@ def _pad(W, m):
     """Columns ``m..BLOCK`` of a short block: identity rotations at the origin."""
     for j in range(m, BLOCK):
         for r in range(12):
-            W[r * BLOCK + j] = 1.0 if r in (_X, _X + 4, _X + 8) else 0.0
+            W[r * _STRIDE + j] = 1.0 if r in (_X, _X + 4, _X + 8) else 0.0
 
 
 @njit(**_INLINE)
@@ -144,9 +152,9 @@ def _pick(condition, a, b):
 @njit(**_INLINE)
 def _matrix(W, j):
     """Matrix ``j`` of the block, its cofactors and its determinant."""
-    x0, x1, x2 = W[_X * BLOCK + j], W[(_X + 1) * BLOCK + j], W[(_X + 2) * BLOCK + j]
-    x3, x4, x5 = W[(_X + 3) * BLOCK + j], W[(_X + 4) * BLOCK + j], W[(_X + 5) * BLOCK + j]
-    x6, x7, x8 = W[(_X + 6) * BLOCK + j], W[(_X + 7) * BLOCK + j], W[(_X + 8) * BLOCK + j]
+    x0, x1, x2 = W[_X * _STRIDE + j], W[(_X + 1) * _STRIDE + j], W[(_X + 2) * _STRIDE + j]
+    x3, x4, x5 = W[(_X + 3) * _STRIDE + j], W[(_X + 4) * _STRIDE + j], W[(_X + 5) * _STRIDE + j]
+    x6, x7, x8 = W[(_X + 6) * _STRIDE + j], W[(_X + 7) * _STRIDE + j], W[(_X + 8) * _STRIDE + j]
     c0 = x4 * x8 - x5 * x7
     c1 = x5 * x6 - x3 * x8
     c2 = x3 * x7 - x4 * x6
@@ -179,7 +187,7 @@ def _frobenius_scale(x, c, det):
 def _set_matrix(W, j, x, c, a, b):
     """Matrix ``j`` <- ``(a x + b c) / 2``."""
     for e in range(9):
-        W[(_X + e) * BLOCK + j] = 0.5 * (a * x[e] + b * c[e])
+        W[(_X + e) * _STRIDE + j] = 0.5 * (a * x[e] + b * c[e])
 
 
 @njit(**_OPTIONS)
@@ -208,9 +216,9 @@ def _polar_rows(W):
         # Selects, not products: an excluded matrix may hold inf or NaN here. It becomes
         # the identity, frozen.
         for e in range(9):
-            W[(_X + e) * BLOCK + j] = _pick(good, 0.5 * (g * x[e] + h * c[e]), 1.0 if e % 4 == 0 else 0.0)
-        W[_ACCEPTED * BLOCK + j] = _pick(good, 1.0, 0.0)
-        W[_FROZEN * BLOCK + j] = _pick(good, 0.0, 1.0)
+            W[(_X + e) * _STRIDE + j] = _pick(good, 0.5 * (g * x[e] + h * c[e]), 1.0 if e % 4 == 0 else 0.0)
+        W[_ACCEPTED * _STRIDE + j] = _pick(good, 1.0, 0.0)
+        W[_FROZEN * _STRIDE + j] = _pick(good, 0.0, 1.0)
     for step in range(1, _MAX_STEPS):
         final = step == _MAX_STEPS - 1
         if step < _SCALED_STEPS:
@@ -224,12 +232,12 @@ def _polar_rows(W):
 @njit(**_INLINE)
 def _stop_test(W, j, det, final):
     """Whether matrix ``j`` still iterates, and whether it takes this step as its last."""
-    still = W[_FROZEN * BLOCK + j] == 0.0
+    still = W[_FROZEN * _STRIDE + j] == 0.0
     passed = det - 1.0 <= _TAU
     # A matrix that reaches the step limit without passing is not accepted.
-    W[_ACCEPTED * BLOCK + j] = _pick(still & final & ~passed, 0.0, W[_ACCEPTED * BLOCK + j])
+    W[_ACCEPTED * _STRIDE + j] = _pick(still & final & ~passed, 0.0, W[_ACCEPTED * _STRIDE + j])
     going_on = still & ~(passed | final)
-    W[_FROZEN * BLOCK + j] = _pick(going_on, 0.0, 1.0)
+    W[_FROZEN * _STRIDE + j] = _pick(going_on, 0.0, 1.0)
     return still, passed | final, _pick(going_on, 1, 0)
 
 
@@ -345,7 +353,7 @@ def _rotation_vector_pose(table, k, dt, W, j):
         position = table[k, 24 + 4 * a + 3, 0]
         for q in range(2, -1, -1):
             position = position * dt + table[k, 24 + 4 * a + q, 0]
-        W[(_P + a) * BLOCK + j] = position
+        W[(_P + a) * _STRIDE + j] = position
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     theta = _sqrt(s)
     if theta == 0.0:
@@ -366,60 +374,89 @@ def _rotation_vector_pose(table, k, dt, W, j):
     E[5], E[7] = yz - A * r[0], yz + A * r[0]
     for a in range(3):
         for b in range(3):
-            W[(_X + 3 * a + b) * BLOCK + j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
+            W[(_X + 3 * a + b) * _STRIDE + j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
                 + table[k, 3 * a + 2, 0] * E[6 + b]
 
 
 @njit(**_OPTIONS)
 def _block_segments(t, start, m, breaks, segments, W, hint):
-    """Copy the block's parameters into row ``_T`` (padded with the last one) and find
-    their segments. Returns the block's segment if all its samples lie in one (the
-    common case for sorted ``t``: one vectorised test, no search per sample), else
-    -1 with each sample's segment in ``segments``."""
+    """Copy the block's parameters into row ``_T`` (a short block repeats its last
+    one) and find their segments into ``segments``. Returns the lowest and the
+    highest segment of the block.
+
+    Sorted ``t`` mostly gives blocks inside one segment: one vectorised test
+    finds them, with no search per sample. Otherwise, up to
+    ``_LINEAR_SEARCH_MAX`` segments, each sample's segment is a vectorised
+    count of the breaks below it, else a search from the previous sample's.
+    """
     for j in range(m):
-        W[_T * BLOCK + j] = t[start + j]
+        W[_T * _STRIDE + j] = t[start + j]
     for j in range(m, BLOCK):
-        W[_T * BLOCK + j] = t[start + m - 1]
+        W[_T * _STRIDE + j] = t[start + m - 1]
     last = breaks.size - 2
     k = _segment(breaks, t[start], hint)
     lo = breaks[k] if k > 0 else -np.inf
     hi = breaks[k + 1] if k < last else np.inf
     inside = 0
     for j in range(BLOCK):
-        value = W[_T * BLOCK + j]
+        value = W[_T * _STRIDE + j]
         inside += _pick((value >= lo) & (value < hi), 1, 0)
     if inside == BLOCK:
-        return k
-    for j in range(m):
-        k = _segment(breaks, t[start + j], k)
-        segments[j] = k
-    for j in range(m, BLOCK):
-        segments[j] = segments[m - 1]
-    return -1
+        for j in range(BLOCK):
+            segments[j] = k
+        return k, k
+    if last < _LINEAR_SEARCH_MAX:
+        for j in range(BLOCK):
+            segments[j] = 0
+        for index in range(1, last + 1):
+            edge = breaks[index]
+            for j in range(BLOCK):
+                segments[j] += _pick(W[_T * _STRIDE + j] >= edge, 1, 0)
+    else:
+        for j in range(m):
+            k = _segment(breaks, t[start + j], k)
+            segments[j] = k
+        for j in range(m, BLOCK):
+            segments[j] = segments[m - 1]
+    low, high = segments[0], segments[0]
+    for j in range(BLOCK):
+        low = min(low, segments[j])
+        high = max(high, segments[j])
+    return low, high
+
+
+@njit(**_INLINE)
+def _cubic_sample(table, k, r, dt):
+    return ((table[k, r, 0] * dt + table[k, r, 1]) * dt + table[k, r, 2]) * dt + table[k, r, 3]
 
 
 @njit(**_OPTIONS)
-def _cubic_rows(k, segments, breaks, table, W):
-    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order):
-    all in segment ``k``, or (``k`` = -1) each in its own."""
-    if k >= 0:
-        # Sorted samples: a block mostly lies in one segment, whose coefficients are then
-        # loop constants, and each row is one vectorised Horner loop.
+def _cubic_rows(low, high, segments, breaks, table, W):
+    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order),
+    whose segments lie in ``low..high``.
+
+    With few segments in the block (always, for sorted ``t``; for unsorted
+    ``t`` over few keys) each segment is one vectorised pass over the block
+    with its coefficients as loop constants, kept where the sample lies in it;
+    with more, each sample gathers its own coefficients.
+    """
+    if high - low >= _MASKED_SEGMENTS:
+        for j in range(BLOCK):
+            k = segments[j]
+            dt = W[_T * _STRIDE + j] - breaks[k]
+            for r in range(12):
+                W[r * _STRIDE + j] = _cubic_sample(table, k, r, dt)
+        return
+    for k in range(low, high + 1):
         origin = breaks[k]
         for j in range(BLOCK):
-            W[_DT * BLOCK + j] = W[_T * BLOCK + j] - origin
+            W[_DT * _STRIDE + j] = W[_T * _STRIDE + j] - origin
         for r in range(12):
             c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
             for j in range(BLOCK):
-                dt = W[_DT * BLOCK + j]
-                W[r * BLOCK + j] = ((c0 * dt + c1) * dt + c2) * dt + c3
-        return
-    for j in range(BLOCK):
-        k = segments[j]
-        dt = W[_T * BLOCK + j] - breaks[k]
-        for r in range(12):
-            W[r * BLOCK + j] = ((table[k, r, 0] * dt + table[k, r, 1]) * dt + table[k, r, 2]) * dt \
-                + table[k, r, 3]
+                dt = W[_DT * _STRIDE + j]
+                value = ((c0 * dt + c1) * dt + c2) * dt + c3
+                W[r * _STRIDE + j] = _pick((k == low) | (segments[j] == k), value, W[r * _STRIDE + j])
 
 
 @njit(**_INLINE)
@@ -439,45 +476,44 @@ def _sine(x):
 def _geodesic_row_terms(W, j, start_time, inverse_length, angle):
     """``(u, sin(u theta), 1 - cos(u theta))`` of sample ``j`` (``1 - cos = 2 sin^2(phi/2)``:
     no cancellation)."""
-    u = (W[_T * BLOCK + j] - start_time) * inverse_length
+    u = (W[_T * _STRIDE + j] - start_time) * inverse_length
     phi = u * angle
     half = _sine(0.5 * phi)
     return u, _sine(phi), 2.0 * half * half
 
 
 @njit(**_OPTIONS)
-def _geodesic_rows(k, segments, breaks, table, angles, W):
-    """The piecewise geodesic's 12 rows (basis ``[1, sin(u theta), 1 - cos(u theta), u]``):
-    all samples in segment ``k``, or (``k`` = -1) each in its own."""
-    if k >= 0:
+def _geodesic_rows(low, high, segments, breaks, table, angles, W):
+    """The piecewise geodesic's 12 rows (basis ``[1, sin(u theta), 1 - cos(u theta), u]``),
+    segments ``low..high``, as :func:`_cubic_rows` does."""
+    if high - low >= _MASKED_SEGMENTS:
+        for j in range(BLOCK):
+            k = segments[j]
+            u, sine, versine = _geodesic_row_terms(W, j, breaks[k], 1.0 / (breaks[k + 1] - breaks[k]),
+                                                   angles[k])
+            for r in range(12):
+                W[r * _STRIDE + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
+                    + table[k, r, 3] * u
+        return
+    for k in range(low, high + 1):
         inverse_length = 1.0 / (breaks[k + 1] - breaks[k])
         for j in range(BLOCK):
             u, sine, versine = _geodesic_row_terms(W, j, breaks[k], inverse_length, angles[k])
+            keep = (k == low) | (segments[j] == k)
             for r in range(12):
-                W[r * BLOCK + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
-                    + table[k, r, 3] * u
-        return
-    for j in range(BLOCK):
-        k = segments[j]
-        u, sine, versine = _geodesic_row_terms(W, j, breaks[k], 1.0 / (breaks[k + 1] - breaks[k]), angles[k])
-        for r in range(12):
-            W[r * BLOCK + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
-                + table[k, r, 3] * u
+                value = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine + table[k, r, 3] * u
+                W[r * _STRIDE + j] = _pick(keep, value, W[r * _STRIDE + j])
 
 
 @njit(**_OPTIONS)
-def _rows(kind, t, start, m, k, segments, breaks, table, extra, weights, W):
+def _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights, W):
     """The 12 evaluated rows of the block at ``t[start:start + m]``: translation, then
-    the rotation block row-major (rows ``_P``, ``_X`` of ``W``). The samples lie in
-    segment ``k``, or (``k`` = -1) in ``segments``."""
+    the rotation block row-major (rows ``_P``, ``_X`` of ``W``); ``segments`` holds
+    the samples' segments, from ``low`` to ``high`` (not for Bezier curves)."""
     if kind == CUBIC:
-        _cubic_rows(k, segments, breaks, table, W)
-        return
-    if k >= 0:
-        for j in range(m):
-            segments[j] = k
-    if kind == GEODESIC:
-        _geodesic_rows(k, segments, breaks, table, extra, W)
+        _cubic_rows(low, high, segments, breaks, table, W)
+    elif kind == GEODESIC:
+        _geodesic_rows(low, high, segments, breaks, table, extra, W)
     elif kind == ROTATION_VECTOR:
         for j in range(m):
             k = segments[j]
@@ -490,17 +526,17 @@ def _rows(kind, t, start, m, k, segments, breaks, table, extra, weights, W):
                 total = 0.0
                 for i in range(weights.size):
                     total += table[0, r, i] * weights[i]
-                W[r * BLOCK + j] = total
+                W[r * _STRIDE + j] = total
 
 
 @njit(**_OPTIONS)
 def _invert(W):
     """Translation rows <- ``-R^T p`` (the rotation rows hold ``R``)."""
     for j in range(BLOCK):
-        p0, p1, p2 = W[_P * BLOCK + j], W[(_P + 1) * BLOCK + j], W[(_P + 2) * BLOCK + j]
+        p0, p1, p2 = W[_P * _STRIDE + j], W[(_P + 1) * _STRIDE + j], W[(_P + 2) * _STRIDE + j]
         for a in range(3):
-            W[(_P + a) * BLOCK + j] = -(W[(_X + a) * BLOCK + j] * p0 + W[(_X + 3 + a) * BLOCK + j] * p1
-                                        + W[(_X + 6 + a) * BLOCK + j] * p2)
+            W[(_P + a) * _STRIDE + j] = -(W[(_X + a) * _STRIDE + j] * p0 + W[(_X + 3 + a) * _STRIDE + j] * p1
+                                        + W[(_X + 6 + a) * _STRIDE + j] * p2)
 
 
 @njit(**_OPTIONS)
@@ -510,13 +546,13 @@ def _first_not_finite(W, m):
     for j in range(BLOCK):
         # x - x is 0 for a finite x and NaN for inf or NaN: one test for both.
         for a in range(3):
-            value = W[(_P + a) * BLOCK + j]
+            value = W[(_P + a) * _STRIDE + j]
             finite += _pick(value - value == 0.0, 1, 0)
     if finite == 3 * BLOCK:
         return -1
     for j in range(m):
         for a in range(3):
-            if not np.isfinite(W[(_P + a) * BLOCK + j]):
+            if not np.isfinite(W[(_P + a) * _STRIDE + j]):
                 return j
     return -1
 
@@ -531,8 +567,8 @@ def _store(W, m, out, start, gl, inverse):
         o = 16 * (start + j)
         for a in range(3):
             for b in range(3):
-                out[o + (4 * b + a if transposed else 4 * a + b)] = W[(_X + 3 * a + b) * BLOCK + j]
-            out[o + (12 + a if gl else 4 * a + 3)] = W[(_P + a) * BLOCK + j]
+                out[o + (4 * b + a if transposed else 4 * a + b)] = W[(_X + 3 * a + b) * _STRIDE + j]
+            out[o + (12 + a if gl else 4 * a + 3)] = W[(_P + a) * _STRIDE + j]
             out[o + (4 * a + 3 if gl else 12 + a)] = 0.0
         out[o + 15] = 1.0
 
@@ -545,22 +581,22 @@ def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, reject
     the sample (its row is garbage; the caller recomputes it exactly).
     Returns the index of the first sample whose translation is not finite, or -1.
     """
-    W = np.empty(_ROWS * BLOCK)
+    W = np.empty(_ROWS * _STRIDE)
     segments = np.zeros(BLOCK, dtype=np.int64)
     weights = np.empty(table.shape[2] if kind == BEZIER else 1)
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        segment = -1
+        low = high = 0
         if kind != BEZIER:
-            segment = _block_segments(t, start, m, breaks, segments, W, hint)
-            hint = segment if segment >= 0 else segments[m - 1]
-        _rows(kind, t, start, m, segment, segments, breaks, table, extra, weights, W)
+            low, high = _block_segments(t, start, m, breaks, segments, W, hint)
+            hint = segments[m - 1]
+        _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights, W)
         _pad(W, m)
         if project:
             _polar_rows(W)
             for j in range(m):
-                rejected[start + j] = W[_ACCEPTED * BLOCK + j] == 0.0
+                rejected[start + j] = W[_ACCEPTED * _STRIDE + j] == 0.0
         if inverse:
             _invert(W)
         bad = _first_not_finite(W, m)
@@ -573,18 +609,18 @@ def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, reject
 @njit(**_OPTIONS)
 def polar_batch(M, out, rejected):
     """Rotation factors of ``M`` (n, 9) into ``out`` (n, 9); ``rejected`` as in :func:`write_poses`."""
-    W = np.empty(_ROWS * BLOCK)
+    W = np.empty(_ROWS * _STRIDE)
     for start in range(0, M.shape[0], BLOCK):
         m = min(BLOCK, M.shape[0] - start)
         for j in range(m):
             for e in range(9):
-                W[(_X + e) * BLOCK + j] = M[start + j, e]
+                W[(_X + e) * _STRIDE + j] = M[start + j, e]
         _pad(W, m)
         _polar_rows(W)
         for j in range(m):
-            rejected[start + j] = W[_ACCEPTED * BLOCK + j] == 0.0
+            rejected[start + j] = W[_ACCEPTED * _STRIDE + j] == 0.0
             for e in range(9):
-                out[start + j, e] = W[(_X + e) * BLOCK + j]
+                out[start + j, e] = W[(_X + e) * _STRIDE + j]
 
 
 @njit(**_INLINE)
@@ -607,7 +643,7 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     the sample (the caller recomputes it). Returns the index of the first
     sample on the singular set of the projection (no derivative), or -1.
     """
-    V = np.empty(_ROWS * BLOCK)
+    V = np.empty(_ROWS * _STRIDE)
     segments = np.zeros(BLOCK, dtype=np.int64)
     B0, B1, B2 = np.empty(9), np.empty(9), np.empty(9)
     Q, S, C1, C2, T, N, P1, P2 = (np.empty(9), np.empty(9), np.empty(9), np.empty(9), np.empty(9),
@@ -624,13 +660,13 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
             segments[j] = k
             dt = t[start + j] - breaks[k]
             for e in range(9):
-                V[(_X + e) * BLOCK + j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt \
+                V[(_X + e) * _STRIDE + j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt \
                     + table[k, e, 3]
         _pad(V, m)
         _polar_rows(V)
         for j in range(m):
             i = start + j
-            rejected[i] = V[_ACCEPTED * BLOCK + j] == 0.0
+            rejected[i] = V[_ACCEPTED * _STRIDE + j] == 0.0
             if rejected[i]:
                 continue
             k = segments[j]
@@ -645,7 +681,7 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
                 else:
                     p[0, e - 9], p[1, e - 9], p[2, e - 9] = value, first, second
             for e in range(9):
-                Q[e] = V[(_X + e) * BLOCK + j]
+                Q[e] = V[(_X + e) * _STRIDE + j]
             # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
             _tmul3(Q, B0, T)
             for a in range(3):
