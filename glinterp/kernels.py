@@ -623,12 +623,151 @@ def polar_batch(M, out, rejected):
                 out[start + j, e] = W[(_X + e) * _STRIDE + j]
 
 
+# The rates kernel's extra rows, after the pose rows: the ambient rotation block's
+# value and first two derivatives, the translation's derivatives, and the outputs.
+_B0 = _ROWS             # 9 rows each
+_B1 = _B0 + 9
+_B2 = _B1 + 9
+_DP = _B2 + 9           # 3 rows: p'; then 3 rows: p''
+_OUT = _DP + 6          # 6 rows: [omega, v]; then 6 rows: [omega', p'']
+_SINGULAR = _OUT + 12   # 1.0 where the sample lies on the projection's singular set
+_RATE_ROWS = _SINGULAR + 1
+
+
+@njit(**_OPTIONS)
+def _cubic_jet_rows(low, high, segments, breaks, table, W, order):
+    """Value, first and second derivative of the 12 entries of a piecewise cubic
+    (``table`` (S, 12, 4): rows 0..8 the rotation block, 9..11 the translation) at
+    the block's parameters, one vectorised pass per segment as in :func:`_cubic_rows`."""
+    for k in range(low, high + 1):
+        origin = breaks[k]
+        for e in range(12):
+            c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
+            value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
+            first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
+            second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
+            for j in range(BLOCK):
+                keep = (k == low) | (segments[j] == k)
+                dt = W[_T * _STRIDE + j] - origin
+                W[value_row + j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, W[value_row + j])
+                W[first_row + j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, W[first_row + j])
+                if order == 2:
+                    W[second_row + j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, W[second_row + j])
+
+
 @njit(**_INLINE)
-def _tmul3(X, Y, out):
-    """``out = X^T Y`` for row-major 3x3 (9,) arrays."""
-    for i in range(3):
-        for j in range(3):
-            out[3 * i + j] = X[i] * Y[j] + X[3 + i] * Y[3 + j] + X[6 + i] * Y[6 + j]
+def _row9(W, row, j):
+    return (W[row * _STRIDE + j], W[(row + 1) * _STRIDE + j], W[(row + 2) * _STRIDE + j],
+            W[(row + 3) * _STRIDE + j], W[(row + 4) * _STRIDE + j], W[(row + 5) * _STRIDE + j],
+            W[(row + 6) * _STRIDE + j], W[(row + 7) * _STRIDE + j], W[(row + 8) * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _transposed_times(X, Y):
+    """``X^T Y`` of row-major 3x3 tuples."""
+    return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
+            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8],
+            X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6], X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7],
+            X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
+            X[2] * Y[0] + X[5] * Y[3] + X[8] * Y[6], X[2] * Y[1] + X[5] * Y[4] + X[8] * Y[7],
+            X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
+
+
+@njit(**_INLINE)
+def _solve(adjugate, inverse_det, T):
+    """``w`` with ``(tr(S) I - S) w = vee(T - T^T)``, by the adjugate (symmetric: 6 entries)."""
+    a0, a1, a2, a3, a4, a5 = adjugate
+    x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
+    return ((a0 * x + a3 * y + a4 * z) * inverse_det, (a3 * x + a1 * y + a5 * z) * inverse_det,
+            (a4 * x + a5 * y + a2 * z) * inverse_det)
+
+
+@njit(**_INLINE)
+def _hat(w):
+    return (0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+
+
+@njit(**_INLINE)
+def _write_rates(W, j, row, Q, w, factor, rotate, sign):
+    """Angular rate ``sign * factor * w`` (rotated by ``Q`` if ``rotate``) into rows ``row..row+2``."""
+    r0, r1, r2 = factor * w[0], factor * w[1], factor * w[2]
+    if rotate:
+        r0, r1, r2 = (Q[0] * r0 + Q[1] * r1 + Q[2] * r2, Q[3] * r0 + Q[4] * r1 + Q[5] * r2,
+                      Q[6] * r0 + Q[7] * r1 + Q[8] * r2)
+    W[row * _STRIDE + j] = sign * r0
+    W[(row + 1) * _STRIDE + j] = sign * r1
+    W[(row + 2) * _STRIDE + j] = sign * r2
+
+
+@njit(**_INLINE)
+def _transposed_apply(X, v):
+    """``X^T v`` of a row-major 3x3 tuple and a 3-tuple."""
+    return (X[0] * v[0] + X[3] * v[1] + X[6] * v[2], X[1] * v[0] + X[4] * v[1] + X[7] * v[2],
+            X[2] * v[0] + X[5] * v[1] + X[8] * v[2])
+
+
+@njit(**_OPTIONS)
+def _rates_pass(W, order, world, inverse):
+    """Rows ``_OUT``: the rates of every sample of the block (see :func:`cubic_rates`),
+    one branch-free loop along the block; row ``_SINGULAR`` marks the accepted samples
+    on the projection's singular set."""
+    rotate = world != inverse              # world (not inverted) or body (inverted): Q rate
+    sign = -1.0 if inverse else 1.0
+    for j in range(BLOCK):
+        Q = _row9(W, _X, j)
+        # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
+        T0 = _transposed_times(Q, _row9(W, _B0, j))
+        s0, s4, s8 = T0[0], T0[4], T0[8]
+        s1, s2, s5 = 0.5 * (T0[1] + T0[3]), 0.5 * (T0[2] + T0[6]), 0.5 * (T0[5] + T0[7])
+        S = (s0, s1, s2, s1, s4, s5, s2, s5, s8)
+        trace = s0 + s4 + s8
+        ma, mb, mc = trace - s0, trace - s4, trace - s8
+        md, me, mf = -s1, -s2, -s5
+        adjugate = (mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md,
+                    me * mf - mc * md, md * mf - mb * me, md * me - ma * mf)
+        det = ma * adjugate[0] + md * adjugate[3] + me * adjugate[4]
+        scale = max(abs(ma), abs(mb), abs(mc))
+        W[_SINGULAR * _STRIDE + j] = _pick((W[_ACCEPTED * _STRIDE + j] != 0.0)
+                                           & ~(det > 1e-13 * scale * scale * scale), 1.0, 0.0)
+        inverse_det = 1.0 / det
+        C1 = _transposed_times(Q, _row9(W, _B1, j))
+        w1 = _solve(adjugate, inverse_det, C1)
+        P1 = _hat(w1)
+        _write_rates(W, j, _OUT, Q, w1, 1.0, rotate, sign)
+        p0 = (W[_P * _STRIDE + j], W[(_P + 1) * _STRIDE + j], W[(_P + 2) * _STRIDE + j])
+        p1 = (W[_DP * _STRIDE + j], W[(_DP + 1) * _STRIDE + j], W[(_DP + 2) * _STRIDE + j])
+        q0 = _transposed_apply(Q, p0)
+        q1 = _transposed_apply(Q, p1)
+        for a in range(3):
+            # -Q^T p' - P1^T Q^T p (the inverse's translation rate), or p'
+            W[(_OUT + 3 + a) * _STRIDE + j] = -q1[a] - _transposed_apply(P1, q0)[a] if inverse else p1[a]
+        if order == 2:
+            # R = C2 + P1^T C1 - N S / 2, N = P1^T P1; P2 = hat(w2) - N / 2
+            N = _transposed_times(P1, P1)
+            PC = _transposed_times(P1, C1)
+            B2 = _row9(W, _B2, j)
+            C2 = _transposed_times(Q, B2)
+            T = (0.5 * C2[0] + PC[0] - 0.5 * (N[0] * S[0] + N[1] * S[3] + N[2] * S[6]),
+                 0.5 * C2[1] + PC[1] - 0.5 * (N[0] * S[1] + N[1] * S[4] + N[2] * S[7]),
+                 0.5 * C2[2] + PC[2] - 0.5 * (N[0] * S[2] + N[1] * S[5] + N[2] * S[8]),
+                 0.5 * C2[3] + PC[3] - 0.5 * (N[3] * S[0] + N[4] * S[3] + N[5] * S[6]),
+                 0.5 * C2[4] + PC[4] - 0.5 * (N[3] * S[1] + N[4] * S[4] + N[5] * S[7]),
+                 0.5 * C2[5] + PC[5] - 0.5 * (N[3] * S[2] + N[4] * S[5] + N[5] * S[8]),
+                 0.5 * C2[6] + PC[6] - 0.5 * (N[6] * S[0] + N[7] * S[3] + N[8] * S[6]),
+                 0.5 * C2[7] + PC[7] - 0.5 * (N[6] * S[1] + N[7] * S[4] + N[8] * S[7]),
+                 0.5 * C2[8] + PC[8] - 0.5 * (N[6] * S[2] + N[7] * S[5] + N[8] * S[8]))
+            w2 = _solve(adjugate, inverse_det, T)
+            _write_rates(W, j, _OUT + 6, Q, w2, 2.0, rotate, sign)
+            H = _hat(w2)
+            P2 = (H[0] - 0.5 * N[0], H[1] - 0.5 * N[1], H[2] - 0.5 * N[2], H[3] - 0.5 * N[3],
+                  H[4] - 0.5 * N[4], H[5] - 0.5 * N[5], H[6] - 0.5 * N[6], H[7] - 0.5 * N[7],
+                  H[8] - 0.5 * N[8])
+            p2 = (W[(_DP + 3) * _STRIDE + j], W[(_DP + 4) * _STRIDE + j], W[(_DP + 5) * _STRIDE + j])
+            q2 = _transposed_apply(Q, p2)
+            for a in range(3):
+                # -Q^T p'' - 2 P1^T Q^T p' - 2 P2^T Q^T p (the inverse's), or p''
+                inverted = -q2[a] - 2.0 * _transposed_apply(P1, q1)[a] - 2.0 * _transposed_apply(P2, q0)[a]
+                W[(_OUT + 9 + a) * _STRIDE + j] = inverted if inverse else p2[a]
 
 
 @njit(**_OPTIONS)
@@ -642,112 +781,32 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     p'']``. ``rejected[i]`` is set where the Newton iteration did not accept
     the sample (the caller recomputes it). Returns the index of the first
     sample on the singular set of the projection (no derivative), or -1.
+
+    Per block: the jets of the 12 entries (vectorised passes), the Newton
+    projection of the rotation block, then the recursion of
+    :mod:`glinterp.polar_derivatives` for every sample in one branch-free loop.
     """
-    V = np.empty(_ROWS * _STRIDE)
+    W = np.empty(_RATE_ROWS * _STRIDE)
     segments = np.zeros(BLOCK, dtype=np.int64)
-    B0, B1, B2 = np.empty(9), np.empty(9), np.empty(9)
-    Q, S, C1, C2, T, N, P1, P2 = (np.empty(9), np.empty(9), np.empty(9), np.empty(9), np.empty(9),
-                                  np.empty(9), np.empty(9), np.empty(9))
-    p = np.empty((3, 3))            # p, p', p''
-    q = np.empty((3, 3))            # Q^T p^(j)
-    w = np.empty((3, 3))            # w_1, w_2 (row 0 unused)
-    rate = np.empty(3)
-    k = 0
+    hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        for j in range(m):
-            k = _segment(breaks, t[start + j], k)
-            segments[j] = k
-            dt = t[start + j] - breaks[k]
-            for e in range(9):
-                V[(_X + e) * _STRIDE + j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt \
-                    + table[k, e, 3]
-        _pad(V, m)
-        _polar_rows(V)
+        low, high = _block_segments(t, start, m, breaks, segments, W, hint)
+        hint = segments[m - 1]
+        _cubic_jet_rows(low, high, segments, breaks, table, W, order)
+        for e in range(9):
+            for j in range(BLOCK):
+                W[(_X + e) * _STRIDE + j] = W[(_B0 + e) * _STRIDE + j]
+        _polar_rows(W)
+        _rates_pass(W, order, world, inverse)
         for j in range(m):
             i = start + j
-            rejected[i] = V[_ACCEPTED * _STRIDE + j] == 0.0
-            if rejected[i]:
-                continue
-            k = segments[j]
-            dt = t[i] - breaks[k]
-            for e in range(12):
-                c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-                value = ((c0 * dt + c1) * dt + c2) * dt + c3
-                first = (3.0 * c0 * dt + 2.0 * c1) * dt + c2
-                second = 6.0 * c0 * dt + 2.0 * c1
-                if e < 9:
-                    B0[e], B1[e], B2[e] = value, first, second
-                else:
-                    p[0, e - 9], p[1, e - 9], p[2, e - 9] = value, first, second
-            for e in range(9):
-                Q[e] = V[(_X + e) * _STRIDE + j]
-            # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
-            _tmul3(Q, B0, T)
-            for a in range(3):
-                for b in range(3):
-                    S[3 * a + b] = 0.5 * (T[3 * a + b] + T[3 * b + a])
-            trace = S[0] + S[4] + S[8]
-            ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
-            md, me, mf = -S[1], -S[2], -S[5]
-            adj0, adj1, adj2 = mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md
-            adj3, adj4, adj5 = me * mf - mc * md, md * mf - mb * me, md * me - ma * mf
-            det = ma * adj0 + md * adj3 + me * adj4
-            scale = max(abs(ma), abs(mb), abs(mc))
-            if not det > 1e-13 * scale ** 3:
+            rejected[i] = W[_ACCEPTED * _STRIDE + j] == 0.0
+            if W[_SINGULAR * _STRIDE + j] != 0.0:
                 return i
-            _tmul3(Q, B1, C1)
-            _tmul3(Q, B2, C2)
-            for e in range(9):
-                C2[e] *= 0.5
-            for level in range(1, order + 1):
-                if level == 1:
-                    for e in range(9):
-                        T[e] = C1[e]
-                else:
-                    _tmul3(P1, C1, T)                 # R = C2 + P1^T C1 - N S / 2, N = P1^T P1
-                    _tmul3(P1, P1, N)
-                    for a in range(3):
-                        for b in range(3):
-                            T[3 * a + b] += C2[3 * a + b] - 0.5 * (
-                                N[3 * a] * S[b] + N[3 * a + 1] * S[3 + b] + N[3 * a + 2] * S[6 + b])
-                x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]        # vee(R - R^T)
-                wx = (adj0 * x + adj3 * y + adj4 * z) / det
-                wy = (adj3 * x + adj1 * y + adj5 * z) / det
-                wz = (adj4 * x + adj5 * y + adj2 * z) / det
-                w[level, 0], w[level, 1], w[level, 2] = wx, wy, wz
-                P = P1 if level == 1 else P2
-                P[0], P[1], P[2] = 0.0, -wz, wy
-                P[3], P[4], P[5] = wz, 0.0, -wx
-                P[6], P[7], P[8] = -wy, wx, 0.0
-                if level == 2:
-                    for e in range(9):
-                        P2[e] -= 0.5 * N[e]
-            for level in range(1, order + 1):
-                factor = 1.0 if level == 1 else 2.0
-                out = out1 if level == 1 else out2
-                for a in range(3):
-                    rate[a] = factor * w[level, a]       # body rate of N
-                rotate = world != inverse               # world (not inverted) or body (inverted): Q rate
-                sign = -1.0 if inverse else 1.0
-                for a in range(3):
-                    value = rate[a]
-                    if rotate:
-                        value = Q[3 * a] * rate[0] + Q[3 * a + 1] * rate[1] + Q[3 * a + 2] * rate[2]
-                    out[i, a] = sign * value
-                if inverse:
-                    for r in range(level + 1):
-                        for a in range(3):
-                            q[r, a] = Q[a] * p[r, 0] + Q[3 + a] * p[r, 1] + Q[6 + a] * p[r, 2]
-                    for a in range(3):
-                        linear = -q[level, a]
-                        # - sum_j C(level, j) j! P_j^T q_(level - j)
-                        linear -= level * (P1[a] * q[level - 1, 0] + P1[3 + a] * q[level - 1, 1]
-                                           + P1[6 + a] * q[level - 1, 2])
-                        if level == 2:
-                            linear -= 2.0 * (P2[a] * q[0, 0] + P2[3 + a] * q[0, 1] + P2[6 + a] * q[0, 2])
-                        out[i, 3 + a] = linear
-                else:
-                    for a in range(3):
-                        out[i, 3 + a] = p[level, a]
+            for a in range(6):
+                out1[i, a] = W[(_OUT + a) * _STRIDE + j]
+            if order == 2:
+                for a in range(6):
+                    out2[i, a] = W[(_OUT + 6 + a) * _STRIDE + j]
     return -1
