@@ -5,18 +5,29 @@ Imported lazily, on the first evaluation under the ``"numba"`` backend
 ``cache=True``: the first call of an install compiles (see the README for the
 time), later processes load the cached machine code.
 
-Each kernel is a plain loop over blocks of 128 samples: find the segments,
-evaluate the 12 rows of the curve (translation, then the rotation block row-major, as in
-:mod:`glinterp.sampling`), project the rotation block by the scaled Newton
-polar iteration of :mod:`glinterp._polar` (the same screening, scaling plan,
-stopping rule and step limit, applied per matrix instead of per chunk), and
-write the pose in the caller's layout. A sample the iteration does not accept
-is flagged; the caller computes it by the exact SVD path, as the numpy path
-does, so both backends agree to ~1e-12 (determinant fix, SVD fallback and
-ProjectionWarning included). Every kernel releases the GIL (``nogil``), so
-:mod:`glinterp.parallel` runs them on several threads. :func:`cubic_rates`
-does the same for the order-1 and order-2 rates of a projected piecewise
-cubic (the recursion of :mod:`glinterp.polar_derivatives`, per sample).
+Each kernel is a plain loop over blocks of :data:`BLOCK` samples: find the
+samples' segments, evaluate the 12 rows of the curve (translation, then the
+rotation block row-major, as in :mod:`glinterp.sampling`), project the
+rotation block by the scaled Newton polar iteration of :mod:`glinterp._polar`
+(the same screening, stopping rule and step limit; see :func:`_polar_rows` for
+the scaling), and write the pose in the caller's layout. A sample the
+iteration does not accept is flagged; the caller computes it by the exact SVD
+path, as the numpy path does, so both backends agree to ~1e-12 (determinant
+fix, SVD fallback and ProjectionWarning included). :func:`cubic_rates` does
+the same for the order-1 and order-2 rates of a projected piecewise cubic (the
+recursion of :mod:`glinterp.polar_derivatives`).
+
+The block is structure of arrays: one row of ``BLOCK`` numbers per entry, so
+that every pass is one loop along the block that the compiler vectorises
+across samples (4 doubles per AVX2 instruction; a pass over a block holds its
+nine matrix entries in registers). What keeps the loops vectorised, each
+measured: constant row offsets and full-block trip counts (a short block is
+padded), no Python-semantics division checks (``error_model="numpy"``), the
+``llvm.sqrt`` intrinsic instead of libm's ``sqrt``, selects instead of
+branches, integer instead of float counters, a polynomial sine for the
+geodesic, and a row stride that is not a multiple of 4 KB. Every kernel
+releases the GIL (``nogil``), so :mod:`glinterp.parallel` runs them on
+several threads.
 
 Curve kinds (``kind``): 0 a piecewise cubic (scipy ``PPoly`` coefficients,
 basis ``[dt^3, dt^2, dt, 1]``), 1 the piecewise geodesic (basis ``[1,
