@@ -1502,7 +1502,7 @@ def _sample_count(n):
 def _float_dtype(dtype):
     try:
         dtype = np.dtype(dtype)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, SyntaxError) as exc:    # numpy parses strings: "," is a SyntaxError
         raise TypeError(f"dtype must be numpy.float32 or numpy.float64, got {dtype!r} ({exc})") from None
     if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
         raise GlinterpError(f"dtype must be numpy.float32 or numpy.float64, got {dtype}")

@@ -92,6 +92,11 @@ BLOCK = 128
 # (-1)^i / (2i + 1)!, i = 0..10: the Taylor coefficients of sin(y) / y in y^2.
 _SINE_TAYLOR = np.array([(-1.0) ** i / float(np.prod(np.arange(1, 2 * i + 2, dtype=np.float64)))
                          for i in range(11)])
+# pi in two parts for the sine's range reduction: the high part has 32 significant bits,
+# so k * _PI_HIGH is exact for k < 2^20.
+_INVERSE_PI = 1.0 / np.pi
+_PI_HIGH = float(np.float64(np.ldexp(np.round(np.ldexp(np.pi, 30)), -30)))
+_PI_LOW = float(np.pi - _PI_HIGH)
 # Up to this many segments the segment search is a branch-free count.
 _LINEAR_SEARCH_MAX = 16
 # A block whose samples span fewer segments than this is evaluated one segment at a
@@ -348,45 +353,88 @@ def _bezier_weights(s, extra, w):
 
 
 @njit(**_INLINE)
-def _rotation_vector_pose(table, k, dt, W, j):
-    """Column ``j`` of the block: ``p(dt)``, then ``R_k exp(hat(r(dt)))`` row-major (see module notes).
+def _sine_any(x):
+    """``sin(x)`` for ``0 <= x`` up to ~1e6: ``x = k pi + y`` with ``|y| <= pi / 2`` (``pi``
+    in two parts, so that ``k pi`` is exact for ``k < 2^20``), then :func:`_sine_taylor`
+    of ``y`` with the sign of ``k``'s parity. Within 2e-16 of libm for ``x <= pi`` (a
+    piece's turn), and k * 1.2e-16 beyond (``np.pi``'s own rounding)."""
+    k = np.int64(x * _INVERSE_PI + 0.5)
+    y = (x - k * _PI_HIGH) - k * _PI_LOW
+    value = _sine_taylor(y)
+    return _pick((k & 1) == 1, -value, value)
+
+
+@njit(**_INLINE)
+def _rotation_vector_sample(table, k, dt):
+    """``p(dt)`` and ``R_k exp(hat(r(dt)))`` (row-major) of piece ``k`` (see module notes).
 
     ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = |r|^2``,
     ``A = sin(theta) / theta`` and ``B = (sin(theta / 2) / (theta / 2))^2 / 2``
     (no cancellation; exact at ``theta = 0``).
     """
-    r = np.empty(3)
-    for a in range(3):
-        value = table[k, 9 + 5 * a + 4, 0]
-        for q in range(3, -1, -1):
-            value = value * dt + table[k, 9 + 5 * a + q, 0]
-        r[a] = value * dt
-        position = table[k, 24 + 4 * a + 3, 0]
-        for q in range(2, -1, -1):
-            position = position * dt + table[k, 24 + 4 * a + q, 0]
-        W[(_P + a) * _STRIDE + j] = position
+    r = (_rotation_vector_coordinate(table, k, 0, dt), _rotation_vector_coordinate(table, k, 1, dt),
+         _rotation_vector_coordinate(table, k, 2, dt))
+    p = (_rotation_vector_position(table, k, 0, dt), _rotation_vector_position(table, k, 1, dt),
+         _rotation_vector_position(table, k, 2, dt))
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     theta = _sqrt(s)
-    if theta == 0.0:
-        A = 1.0
-        half = 1.0
-    else:
-        A = np.sin(theta) / theta
-        half = np.sin(0.5 * theta) / (0.5 * theta)
+    zero = theta == 0.0
+    safe = _pick(zero, 1.0, theta)
+    A = _pick(zero, 1.0, _sine_any(theta) / safe)
+    half = _pick(zero, 1.0, _sine_any(0.5 * theta) / (0.5 * safe))
     B = 0.5 * half * half
     diagonal = 1.0 - B * s
-    E = np.empty(9)
-    E[0] = diagonal + B * r[0] * r[0]
-    E[4] = diagonal + B * r[1] * r[1]
-    E[8] = diagonal + B * r[2] * r[2]
     xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
-    E[1], E[3] = xy - A * r[2], xy + A * r[2]
-    E[2], E[6] = xz + A * r[1], xz - A * r[1]
-    E[5], E[7] = yz - A * r[0], yz + A * r[0]
-    for a in range(3):
-        for b in range(3):
-            W[(_X + 3 * a + b) * _STRIDE + j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
-                + table[k, 3 * a + 2, 0] * E[6 + b]
+    E = (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
+         xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
+         xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
+    R = (table[k, 0, 0], table[k, 1, 0], table[k, 2, 0], table[k, 3, 0], table[k, 4, 0],
+         table[k, 5, 0], table[k, 6, 0], table[k, 7, 0], table[k, 8, 0])
+    X = (R[0] * E[0] + R[1] * E[3] + R[2] * E[6], R[0] * E[1] + R[1] * E[4] + R[2] * E[7],
+         R[0] * E[2] + R[1] * E[5] + R[2] * E[8],
+         R[3] * E[0] + R[4] * E[3] + R[5] * E[6], R[3] * E[1] + R[4] * E[4] + R[5] * E[7],
+         R[3] * E[2] + R[4] * E[5] + R[5] * E[8],
+         R[6] * E[0] + R[7] * E[3] + R[8] * E[6], R[6] * E[1] + R[7] * E[4] + R[8] * E[7],
+         R[6] * E[2] + R[7] * E[5] + R[8] * E[8])
+    return p, X
+
+
+@njit(**_INLINE)
+def _rotation_vector_coordinate(table, k, a, dt):
+    """Coordinate ``a`` of ``r(dt)``: ``dt (c1 + dt (c2 + ... + dt c5))``."""
+    base = 9 + 5 * a
+    return dt * (table[k, base, 0] + dt * (table[k, base + 1, 0] + dt * (table[k, base + 2, 0] + dt * (
+        table[k, base + 3, 0] + dt * table[k, base + 4, 0]))))
+
+
+@njit(**_INLINE)
+def _rotation_vector_position(table, k, a, dt):
+    """Coordinate ``a`` of ``p(dt)``, a cubic."""
+    base = 24 + 4 * a
+    return table[k, base, 0] + dt * (table[k, base + 1, 0] + dt * (table[k, base + 2, 0] + dt * table[k, base + 3, 0]))
+
+
+@njit(**_OPTIONS)
+def _rotation_vector_rows(low, high, segments, breaks, table, W):
+    """The minimum-acceleration curve's 12 rows at the block's parameters, pieces
+    ``low..high``, one vectorised pass per piece as in :func:`_cubic_rows`."""
+    if high - low >= _MASKED_SEGMENTS:
+        for j in range(BLOCK):
+            k = segments[j]
+            p, X = _rotation_vector_sample(table, k, W[_T * _STRIDE + j] - breaks[k])
+            for a in range(3):
+                W[(_P + a) * _STRIDE + j] = p[a]
+            for e in range(9):
+                W[(_X + e) * _STRIDE + j] = X[e]
+        return
+    for k in range(low, high + 1):
+        for j in range(BLOCK):
+            keep = (k == low) | (segments[j] == k)
+            p, X = _rotation_vector_sample(table, k, W[_T * _STRIDE + j] - breaks[k])
+            for a in range(3):
+                W[(_P + a) * _STRIDE + j] = _pick(keep, p[a], W[(_P + a) * _STRIDE + j])
+            for e in range(9):
+                W[(_X + e) * _STRIDE + j] = _pick(keep, X[e], W[(_X + e) * _STRIDE + j])
 
 
 @njit(**_OPTIONS)
@@ -472,10 +520,15 @@ def _cubic_rows(low, high, segments, breaks, table, W):
 
 @njit(**_INLINE)
 def _sine(x):
-    """``sin(x)`` for ``x`` in [0, pi] (a geodesic's angles), to ~2e-16: the odd Taylor
-    polynomial of degree 21 on ``min(x, pi - x)`` (its next term is < 2e-18 at pi / 2).
-    Unlike libm's ``sin`` it vectorises."""
-    y = _pick(x <= 0.5 * np.pi, x, np.pi - x)
+    """``sin(x)`` for ``x`` in [0, pi] (a geodesic's angles), to ~2e-16: :func:`_sine_taylor`
+    of ``min(x, pi - x)``. Unlike libm's ``sin`` it vectorises."""
+    return _sine_taylor(_pick(x <= 0.5 * np.pi, x, np.pi - x))
+
+
+@njit(**_INLINE)
+def _sine_taylor(y):
+    """``sin(y)`` for ``|y| <= pi / 2``: the odd Taylor polynomial of degree 21 (its next
+    term is < 2e-18 at pi / 2)."""
     y2 = y * y
     value = _SINE_TAYLOR[10]
     for i in range(9, -1, -1):
@@ -526,9 +579,7 @@ def _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights,
     elif kind == GEODESIC:
         _geodesic_rows(low, high, segments, breaks, table, extra, W)
     elif kind == ROTATION_VECTOR:
-        for j in range(m):
-            k = segments[j]
-            _rotation_vector_pose(table, k, t[start + j] - breaks[k], W, j)
+        _rotation_vector_rows(low, high, segments, breaks, table, W)
     else:
         for j in range(m):
             s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])

@@ -197,9 +197,10 @@ def test_gl_interpolation_accepts_only_float32_and_float64(dtype):
         glinterp.paper_interpolator().getGLInterpolation(4, dtype=dtype)
 
 
-def test_gl_interpolation_dtype_that_is_no_dtype_is_a_type_error():
-    with pytest.raises(TypeError, match="dtype must be numpy.float32 or numpy.float64, got 'abc'"):
-        glinterp.paper_interpolator().getGLInterpolation(4, dtype="abc")
+@pytest.mark.parametrize("text", ["abc", ",", "f8,("])     # numpy's parser: ValueError, SyntaxError
+def test_gl_interpolation_dtype_that_is_no_dtype_is_a_type_error(text):
+    with pytest.raises(TypeError, match=re.escape(f"dtype must be numpy.float32 or numpy.float64, got {text!r}")):
+        glinterp.paper_interpolator().getGLInterpolation(4, dtype=text)
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64, "float32", np.dtype("float64")])
