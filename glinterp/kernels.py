@@ -325,31 +325,21 @@ def _segment(breaks, value, hint):
 
 
 @njit(**_OPTIONS)
-def _bezier_weights(s, extra, w):
-    """Bernstein weights of degree ``w.size - 1`` at ``s`` into ``w``; ``extra`` holds the
-    binomial coefficients, or their logarithms beyond 64 control points."""
+def _bezier_log_weights(s, log_binomials, w):
+    """Bernstein weights of degree ``w.size - 1`` at ``s`` into ``w``, beyond
+    ``_BEZIER_DIRECT_MAX`` control points, where ``C(n, i)`` overflows: from the
+    binomials' logarithms."""
     count = w.size
     n = count - 1
-    if count > _BEZIER_DIRECT_MAX:
-        log_s = np.log(s)
-        log_r = np.log1p(-s)
-        for j in range(count):
-            value = extra[j]
-            if j > 0:
-                value += j * log_s
-            if n - j > 0:
-                value += (n - j) * log_r
-            w[j] = np.exp(value)
-        return
-    r = 1.0 - s
-    power = 1.0
+    log_s = np.log(s)
+    log_r = np.log1p(-s)
     for j in range(count):
-        w[j] = power
-        power *= s
-    power = 1.0
-    for j in range(count - 1, -1, -1):
-        w[j] *= power * extra[j]
-        power *= r
+        value = log_binomials[j]
+        if j > 0:
+            value += j * log_s
+        if n - j > 0:
+            value += (n - j) * log_r
+        w[j] = np.exp(value)
 
 
 @njit(**_INLINE)
@@ -580,15 +570,51 @@ def _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights,
         _geodesic_rows(low, high, segments, breaks, table, extra, W)
     elif kind == ROTATION_VECTOR:
         _rotation_vector_rows(low, high, segments, breaks, table, W)
-    else:
+    elif table.shape[2] > _BEZIER_DIRECT_MAX:
         for j in range(m):
             s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])
-            _bezier_weights(min(max(s, 0.0), 1.0), extra, weights)
+            _bezier_log_weights(min(max(s, 0.0), 1.0), extra, weights[0])
             for r in range(12):
                 total = 0.0
-                for i in range(weights.size):
-                    total += table[0, r, i] * weights[i]
+                for i in range(table.shape[2]):
+                    total += table[0, r, i] * weights[0, i]
                 W[r * _STRIDE + j] = total
+    else:
+        _bezier_rows(t, start, m, breaks, table, extra, weights, W)
+
+
+@njit(**_OPTIONS)
+def _bezier_rows(t, start, m, breaks, table, binomials, weights, W):
+    """A Bezier curve's 12 rows at ``t[start:start + m]``, up to ``_BEZIER_DIRECT_MAX``
+    control points: the Bernstein weights ``C(n, i) s^i (1 - s)^(n - i)`` as rows of
+    ``weights`` (K, _STRIDE), each by one vectorised pass (the products of
+    ``glinterp.splines.BezierCurve``'s numpy path), then each row a sum of K passes."""
+    count = table.shape[2]
+    origin, inverse_span = breaks[0], 1.0 / (breaks[1] - breaks[0])
+    for j in range(m):
+        W[_T * _STRIDE + j] = min(max((t[start + j] - origin) * inverse_span, 0.0), 1.0)
+    for j in range(m, BLOCK):
+        W[_T * _STRIDE + j] = W[_T * _STRIDE + m - 1]
+    # weights[i] <- s^i, W[_DT] <- (1 - s)^(n - i) running down from i = n
+    for j in range(BLOCK):
+        weights[0, j] = 1.0
+        W[_DT * _STRIDE + j] = 1.0
+    for i in range(1, count):
+        for j in range(BLOCK):
+            weights[i, j] = weights[i - 1, j] * W[_T * _STRIDE + j]
+    for i in range(count - 1, -1, -1):
+        factor = binomials[i]
+        for j in range(BLOCK):
+            weights[i, j] *= W[_DT * _STRIDE + j] * factor
+            W[_DT * _STRIDE + j] *= 1.0 - W[_T * _STRIDE + j]
+    for r in range(12):
+        c = table[0, r, 0]
+        for j in range(BLOCK):
+            W[r * _STRIDE + j] = c * weights[0, j]
+        for i in range(1, count):
+            c = table[0, r, i]
+            for j in range(BLOCK):
+                W[r * _STRIDE + j] += c * weights[i, j]
 
 
 @njit(**_OPTIONS)
@@ -645,7 +671,9 @@ def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, reject
     """
     W = np.empty(_ROWS * _STRIDE)
     segments = np.zeros(BLOCK, dtype=np.int64)
-    weights = np.empty(table.shape[2] if kind == BEZIER else 1)
+    count = table.shape[2]
+    direct = kind == BEZIER and count <= _BEZIER_DIRECT_MAX
+    weights = np.empty((count, _STRIDE)) if direct else np.empty((1, count))
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
