@@ -282,11 +282,26 @@ def fast_paths(n, backends, rounds):
     return {" ".join(key) if isinstance(key, tuple) else key: ms for key, ms in best.items()}
 
 
+def parallel_write_floor(n, workers):
+    """The write floor of :func:`write_floor` with ``workers`` threads, each filling its
+    share of one fresh array: what memory allows ``workers`` cores at best."""
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(workers) as pool:
+        def fill():
+            out = np.empty((n, 4, 4))
+            bounds = np.linspace(0, n, workers + 1).astype(int)
+            list(pool.map(lambda p: out[bounds[p]:bounds[p + 1]].fill(1.0), range(workers)))
+            return out
+        return best_ms(fill, 5)
+
+
 def workers_scaling(n, backends, counts=(1, 2)):
-    """sample(n, workers=w) per backend: the speed-up of all cores (results identical)."""
+    """sample(n, workers=w) per backend: the speed-up of all cores (results identical),
+    next to the write floor with as many threads."""
     interp = interpolator("natural")
     interp.sample(2)
-    rows = []
+    rows = [dict(backend="floor", workers=workers, n=n, ms=parallel_write_floor(n, workers))
+            for workers in counts]
     for backend in backends:
         use_backend(backend)
         reference = interp.sample(n)
@@ -325,6 +340,24 @@ glinterp.paper_interpolator().getGLInterpolation(10, dtype=np.float32)
 glinterp.project_so3(np.tile(np.eye(3), (100, 1, 1)))
 print(imported - start, time.perf_counter() - imported)
 """
+
+
+IMPORT_CHILD = """
+import time
+import numpy, scipy.interpolate, scipy.spatial.transform
+start = time.perf_counter()
+import glinterp
+print(time.perf_counter() - start)
+"""
+
+
+def import_time(runs=5):
+    """``import glinterp`` in a fresh process (numpy and scipy already imported, as in any
+    program that uses them): the best of ``runs``."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [os.path.dirname(os.path.dirname(glinterp.__file__)), os.environ.get("PYTHONPATH", "")]))
+    return min(float(subprocess.run([sys.executable, "-c", IMPORT_CHILD], capture_output=True, text=True,
+                                    env=env, check=True).stdout) for _ in range(runs))
 
 
 def compile_time():
@@ -592,13 +625,17 @@ def print_fast_paths(results):
         else:
             print("    order-1 sample      not measured (this Interpolator has no order=)")
     print()
-    print("workers= (natural sample, results identical to workers=1, checked):")
+    print("workers= (natural sample, results identical to workers=1, checked), and the write floor "
+          "with as many threads:")
     rows = results["workers"]
     for r in rows:
         one = next(x["ms"] for x in rows if x["backend"] == r["backend"] and x["workers"] == 1)
         print(f"  {r['backend']:7} workers={r['workers']} n = {r['n']:,}: {r['ms']:8.2f} ms, "
               f"speed-up {one / r['ms']:.2f}x" + (f" (>= 1.7: {verdict(one / r['ms'] >= 1.7)})"
-                                                  if r["workers"] == 2 else ""))
+                                                  if r["workers"] == 2 and r["backend"] != "floor" else ""))
+    if results.get("import_s") is not None:
+        print(f"import glinterp (fresh process, numpy and scipy loaded; best of 5): "
+              f"{results['import_s']:.3f} s (<= 0.3: {verdict(results['import_s'] <= 0.3)}; numba not imported)")
     c = results.get("compile")
     if c:
         print(f"numba first call (compile, fresh cache, every method + float32 + projection): "
@@ -625,6 +662,7 @@ def main(argv=None):
         counts, bezier_counts, memory_n = [2, 4, 10, 100, 1000, 10_000], [2, 4, 8, 16, 32, 64], 1_000_000
         n_sizes, workers_n = [1_000, 10_000, 100_000, 1_000_000, 10_000_000], 1_000_000
     results = dict(machine=machine(), quick=args.quick, backends=backends)
+    results["import_s"] = import_time()
     results["compile"] = compile_time() if "numba" in backends else None
     agreement = {}
     for backend in backends:

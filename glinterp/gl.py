@@ -665,7 +665,7 @@ def _column_dtype(dtype):
     """float32 or float64, else TypeError (not a dtype) or GlinterpError (another dtype)."""
     try:
         dtype = np.dtype(dtype)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, SyntaxError) as exc:    # numpy parses strings: "," is a SyntaxError
         raise TypeError(f"column_major(t): dtype must be numpy.float32 or numpy.float64, got {dtype!r}") from exc
     if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
         raise GlinterpError(f"column_major(t): dtype must be numpy.float32 or numpy.float64, got {dtype}")

@@ -85,6 +85,11 @@ __all__ = ["MinAccelerationCurve", "STARTS"]
 # The starting curves of the multi-start minimisation, in tie-breaking order.
 STARTS = ("geodesic", "geodesic_long", "natural", "rotation_spline")
 
+# Costs closer than this (relative, with an absolute floor) are a tie, which the earlier
+# start wins: the short-way geodesic's and the long way's constant-rate turns between two
+# keys both cost 0, and a strict "<" let rounding pick the long way for some placements
+# of the same keys (left-invariance broke).
+_TIE = 1e-9
 # A segment turning more than this (radians) also gets the long-way geodesic start.
 _NEAR_PI = 5 * np.pi / 6
 
@@ -229,7 +234,8 @@ class MinAccelerationCurve:
     # Build
 
     def _minimise(self, times, rotations, starts, m, periodic):
-        """Minimise from every start to 1e-6, then polish the lowest (first on ties).
+        """Minimise from every start to 1e-6, then polish the lowest (the first of costs within
+        a relative 1e-9: a tie).
 
         A piece must turn less than pi for its exponential coordinates to be
         continuous in the node data; when a start's minimum has a piece
@@ -258,7 +264,7 @@ class MinAccelerationCurve:
                     nodes, cost = problem.solve(problem.initial_nodes(initial), self._MAX_ITERATIONS)
                     wide = _wide_segments(nodes[0], problem.key_index, self._MAX_PIECE_ANGLE)
                     if not wide.any():
-                        if best is None or cost < best[1]:
+                        if best is None or cost < best[1] - _TIE * (1.0 + best[1]):
                             best = (nodes, cost, name, counts)
                         break
                 except GlinterpError as error:

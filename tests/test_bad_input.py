@@ -201,6 +201,10 @@ def test_gl_interpolation_accepts_only_float32_and_float64(dtype):
 def test_gl_interpolation_dtype_that_is_no_dtype_is_a_type_error(text):
     with pytest.raises(TypeError, match=re.escape(f"dtype must be numpy.float32 or numpy.float64, got {text!r}")):
         glinterp.paper_interpolator().getGLInterpolation(4, dtype=text)
+    ggl.make_current(glinterp.paper_interpolator())
+    with pytest.raises(TypeError, match=re.escape(f"column_major(t): dtype must be numpy.float32 or "
+                                                  f"numpy.float64, got {text!r}")):
+        ggl.column_major(0.5, dtype=text)
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64, "float32", np.dtype("float64")])

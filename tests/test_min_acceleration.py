@@ -377,3 +377,22 @@ def test_period_errors_name_the_argument():
         MinAccelerationCurve([0, 1, 2], keys, period=np.inf)
     with pytest.raises(TypeError, match="period"):
         MinAccelerationCurve([0, 1, 2], keys, period="3")
+
+
+def test_two_keys_turn_the_short_way_wherever_they_are_placed():
+    # Keys 167.6 degrees apart (the example the left-invariance property of
+    # tests/test_properties.py found): the short and the long constant-rate turn both cost
+    # 0, and a strict cost comparison let rounding pick the long way for some placements g
+    # (4 of these 40).
+    keys = np.tile(np.eye(4), (2, 1, 1))
+    keys[1, :3, :3] = [[-0.5916368277535773, -0.19397548079466037, 0.7825211670595016],
+                       [0.19038876270238234, -0.9767865058866243, -0.09818472872323729],
+                       [0.7834015465151571, 0.0908935353492211, 0.6148336215183582]]
+    short = np.degrees(Rotation.from_matrix(keys[1, :3, :3]).magnitude())
+    assert short == pytest.approx(167.6327488, abs=1e-6)
+    for seed in range(40):
+        g = np.eye(4)
+        g[:3, :3] = Rotation.random(random_state=seed).as_matrix()
+        poses = glinterp.Interpolator("min_acceleration", keys=g @ keys).sample(23)
+        steps = Rotation.from_matrix(np.swapaxes(poses[:-1, :3, :3], 1, 2) @ poses[1:, :3, :3]).magnitude()
+        assert np.degrees(steps.sum()) == pytest.approx(short, abs=1e-6), seed
