@@ -65,7 +65,7 @@ import threading
 
 import numpy as np
 
-__all__ = ["rotation_factor_soa", "scratch", "CHUNK", "TAU", "SCALED_STEPS", "MAX_STEPS", "DET_MIN",
+__all__ = ["rotation_factor_soa", "rotation_factor_scaled", "scratch", "aligned_empty", "CHUNK", "TAU", "SCALED_STEPS", "MAX_STEPS", "DET_MIN",
            "DET_MAX", "COND_MAX"]
 
 #: Matrices per chunk: the working set (~2.4 MB with the curve rows) stays in
@@ -97,8 +97,22 @@ def scratch(rows):
     if cache is None:
         cache = _SCRATCH.buffers = {}
     if rows not in cache:
-        cache[rows] = (np.empty((rows, CHUNK)), np.empty((2, 3, 3, CHUNK)))
+        cache[rows] = (aligned_empty((rows, CHUNK)), aligned_empty((2, 3, 3, CHUNK)))
     return cache[rows]
+
+
+def aligned_empty(shape):
+    """``np.empty(shape)`` (float64) starting on a 64-byte boundary.
+
+    A large ``np.empty`` starts 16 bytes past a page (the allocator's header),
+    so with AVX-512 every vector store into it spans two cache lines: the
+    ufuncs writing into the scratch rows ran ~2x slower per entry. With
+    ``CHUNK`` a multiple of 8 every row of a scratch buffer is aligned too.
+    """
+    size = int(np.prod(shape))
+    raw = np.empty(size + 8)
+    start = (-raw.ctypes.data % 64) // 8
+    return raw[start:start + size].reshape(shape)
 
 
 def fill_periodic(E):
@@ -107,7 +121,32 @@ def fill_periodic(E):
 
 
 def rotation_factor_soa(E, work=None):
-    """Replace the matrices in ``E[:3]`` by their rotation factors times ``2^k``, in place.
+    """Replace the matrices in ``E[:3]`` by their rotation factors times ``inv_scale``, in place.
+
+    Parameters
+    ----------
+    E : ndarray, shape (5, 3, m), float64, each row contiguous
+        Periodic buffer (see module docstring) holding ``m`` finite matrices
+        ``X = E[:3]``, one per last index; the padding rows ``E[3:]`` are
+        filled here.
+    work : ndarray, shape (2, 3, 3, m), optional
+        Scratch space (see :func:`scratch`).
+
+    Returns
+    -------
+    ok : ndarray of bool, shape (m,)
+        As for :func:`rotation_factor_scaled`.
+    inv_scale : float
+        1.0: ``E[:3]`` holds the rotation factors themselves (the per-matrix
+        factors of :func:`rotation_factor_scaled` are multiplied in here).
+    """
+    ok, scale = rotation_factor_scaled(E, work)
+    E[:3] *= scale
+    return ok, 1.0
+
+
+def rotation_factor_scaled(E, work=None):
+    """Replace the matrices in ``E[:3]`` by ``Y`` such that ``Y * scale`` are their rotation factors.
 
     Parameters
     ----------
@@ -122,19 +161,20 @@ def rotation_factor_soa(E, work=None):
     Returns
     -------
     ok : ndarray of bool, shape (m,)
-        Where True, ``E[:3] * inv_scale`` is the closest rotation (the polar
-        factor) to within ~1e-12. Where False the input was excluded or did
+        Where True, ``E[:3] * scale`` is the closest rotation (the polar
+        factor) to within ~1e-15. Where False the input was excluded or did
         not converge; those entries hold finite garbage and must be computed
         by the exact SVD path from the original input.
-    inv_scale : float
-        A power of two (so multiplying by it is exact): the iterates are kept
-        as ``Y_k = c_k X_k`` with ``c_{k+1} = 2 c_k`` because then the unscaled
-        step ``Y <- Y + c^2 cof(Y) / det(Y)`` needs one product and one sum per
-        entry instead of two products and a sum.
+    scale : ndarray, shape (m,)
+        The iterates are kept as ``X_k = s_k Y_k`` (``Y_k`` in ``E[:3]``, one
+        factor ``s_k`` per matrix), so that a step, scaled or not, costs one
+        product and one sum per entry (:func:`_step`); the caller multiplies
+        by ``s_k`` when it writes the result out (free: the write is a pass
+        over every entry anyway).
     """
     m = E.shape[-1]
     if work is None:
-        work = np.empty((2, 3, 3, m))
+        work = aligned_empty((2, 3, 3, m))
     cof, tmp = work[0], work[1]
     Y = E[:3]
     fill_periodic(E)
@@ -143,42 +183,53 @@ def rotation_factor_soa(E, work=None):
         _neutralize(E, cof, det, ~ok)
         squares[~ok] = 3.0
     # Step 0, Frobenius-scaled: g = (||X^-1||_F / ||X||_F)^(1/2), ||X^-1||_F = ||cof||_F / det.
-    cof_squares = np.einsum("ijm,ijm->m", cof, cof)
-    _scaled_step(Y, cof, det, np.sqrt(np.sqrt(cof_squares / squares) / det))
-    fill_periodic(E)
-    c = 2.0
+    scale = _step(Y, cof, det, np.sqrt(np.sqrt(_sum_of_squares(cof, tmp) / squares) / det))
     for step in range(1, MAX_STEPS):
+        fill_periodic(E)
         det = _cofactors_and_det(E, cof, tmp)
-        # det(X_k) - 1 >= ||X_k - Q||_2, with det(X_k) = det(Y_k) / c^3.
-        last = det.max() / c ** 3 - 1.0 <= TAU or step == MAX_STEPS - 1
+        # det(X_k) - 1 >= ||X_k - Q||_2, with det(X_k) = s_k^3 det(Y_k).
+        excess = scale * scale
+        excess *= scale
+        excess *= det
+        excess -= 1.0
+        last = excess.max() <= TAU or step == MAX_STEPS - 1
         if last:
-            ok &= det / c ** 3 - 1.0 <= TAU
+            ok &= excess <= TAU
         if step < SCALED_STEPS and not last:
-            _scaled_step(Y, cof, det)
-            c = 2.0
+            # Determinant scaling g = det(X)^(-1/3): g s_k = det(Y_k)^(-1/3).
+            effective = np.cbrt(det)
+            np.reciprocal(effective, out=effective)
         else:
-            # Unscaled step: Y_{k+1} = 2 c X_{k+1} = Y + c^2 cof(Y) / det(Y).
-            np.multiply(cof, (c * c) / det, out=cof)
-            Y += cof
-            c *= 2.0
+            effective = scale                          # unscaled: g = 1
+        scale = _step(Y, cof, det, effective)
         if last:
             break
-        fill_periodic(E)
-    return ok, 1.0 / c
+    return ok, scale
 
 
-def _scaled_step(Y, cof, det, g=None):
-    """Scaled step in place: ``Y <- 2 X_{k+1} = g X + cof(X) / (g det X)``.
+def _step(Y, cof, det, effective):
+    """One Newton step on ``X = s Y`` with scaling ``g``, given ``effective = g s`` (m,).
 
-    ``g`` (m,) defaults to determinant scaling ``det^(-1/3)``, which is
-    invariant under ``Y = c X`` (``g`` absorbs ``c``), so it works on any
-    ``Y_k``; an explicit ``g`` is for ``Y = X`` (step 0).
+    ``X_{k+1} = (g X + (g X)^{-T}) / 2 = (g s / 2) (Y + cof(Y) / ((g s)^2 det Y))``
+    (``cof(c Y) = c^2 cof(Y)``, ``det(c Y) = c^3 det(Y)``): ``Y`` is updated in
+    place (``cof`` is overwritten), and the new factor ``s_{k+1} = g s / 2``
+    returned.
     """
-    if g is None:
-        g = 1.0 / np.cbrt(det)
-    np.multiply(Y, g, out=Y)
-    np.multiply(cof, 1.0 / (g * det), out=cof)
+    factor = effective * effective
+    factor *= det
+    np.reciprocal(factor, out=factor)
+    np.multiply(cof, factor, out=cof)
     Y += cof
+    return effective * 0.5
+
+
+def _sum_of_squares(X, tmp):
+    """``sum_ij X[i, j]^2``, shape (m,), for ``X`` (3, 3, m) (``tmp`` is overwritten).
+
+    Explicit ufuncs rather than ``einsum``, which keeps the GIL while it runs.
+    """
+    np.multiply(X, X, out=tmp)
+    return np.add.reduce(tmp, axis=(0, 1))
 
 
 def _screen(E, cof, tmp):
@@ -189,7 +240,7 @@ def _screen(E, cof, tmp):
     """
     with np.errstate(over="ignore", invalid="ignore"):
         det = _cofactors_and_det(E, cof, tmp)
-        squares = np.einsum("ijm,ijm->m", E[:3], E[:3])
+        squares = _sum_of_squares(E[:3], tmp)
         frobenius_cubed = squares * np.sqrt(squares)
         ok = (det > DET_MIN) & (det < DET_MAX) & (frobenius_cubed <= COND_MAX * det)
     return ok, det, squares
@@ -202,7 +253,10 @@ def _cofactors_and_det(E, cof, tmp):
         np.multiply(E[1:4, c2], E[2:5, c1], out=tmp[:, c])
     cof -= tmp
     # Laplace expansion along row 0: det X = sum_c X[0, c] cof[0, c].
-    return np.einsum("cm,cm->m", E[0], cof[0])
+    products = np.multiply(E[0], cof[0], out=tmp[0])
+    det = products[0] + products[1]
+    det += products[2]
+    return det
 
 
 def _neutralize(E, cof, det, bad):

@@ -23,7 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._polar import CHUNK, rotation_factor_soa, scratch
+from ._polar import CHUNK, rotation_factor_scaled, scratch
 from . import lie
 from .backends import backend
 from .errors import GlinterpError
@@ -201,7 +201,7 @@ def ambient_rows(entries: np.ndarray, W: np.ndarray) -> np.ndarray:
 def _chunks(n, fill, emit, project):
     """The one chunk driver: ``fill(start, stop, V)`` writes the evaluated rows
     of samples ``start:stop`` into ``V`` (ROWS, m); with ``project`` the
-    rotation rows are replaced by their rotation factor times ``scale``;
+    rotation rows are replaced by ``Y`` with ``Y * scale`` (scale (m,)) the rotation factors;
     ``emit(start, stop, V, scale)`` consumes the chunk. Returns the sample
     indices the Newton iteration did not accept (their rows are garbage)."""
     V, work = scratch(_BUFFER_ROWS)
@@ -213,7 +213,7 @@ def _chunks(n, fill, emit, project):
         fill(start, stop, Vm[:ROWS])
         scale = 1.0
         if project:
-            ok, scale = rotation_factor_soa(Vm[_ROTATION:].reshape(5, 3, m), work[..., :m])
+            ok, scale = rotation_factor_scaled(Vm[_ROTATION:].reshape(5, 3, m), work[..., :m])
             if not ok.all():
                 rejected.append(start + np.flatnonzero(~ok))
         emit(start, stop, Vm, scale)
@@ -262,7 +262,7 @@ def newton_rotations(M: np.ndarray, out: np.ndarray) -> np.ndarray:
 
     def emit(start, stop, V, scale):
         rotation = V[_ROTATION:ROWS].reshape(3, 3, stop - start)
-        np.multiply(rotation.transpose(2, 0, 1), scale, out=out[start:stop])
+        np.multiply(rotation.transpose(2, 0, 1), scale[:, None, None], out=out[start:stop])
 
     return _chunks(len(M), fill, emit, project=True)
 
