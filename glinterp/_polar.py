@@ -38,8 +38,11 @@ e``. The determinant is computed anyway for the inverse, so at step ``k >= 1``
 the result is as accurate as the SVD's (~1e-15). ``TAU = 1e-6`` would save
 a step on a few chunks but leaves up to ~1e-12 of non-orthogonality; 1e-8
 costs ~4% on the paper's curves and gives orthogonality to ~1e-15.
-A chunk stops after the step at which every matrix passed; a matrix that has
-not passed after ``MAX_STEPS`` steps is reported as not converged.
+Each matrix stops after the step at which it passed (its later steps leave
+it unchanged, as in the compiled kernel of :mod:`glinterp.kernels`), so its
+result does not depend on the other matrices of its chunk; a chunk stops when
+all have stopped. A matrix that has not passed after ``MAX_STEPS`` steps is
+reported as not converged.
 
 Excluded up front, and left to the caller's exact SVD path: ``det M <= 0``
 (the closest rotation is then not the polar factor: it needs the determinant
@@ -184,6 +187,10 @@ def rotation_factor_scaled(E, work=None):
         squares[~ok] = 3.0
     # Step 0, Frobenius-scaled: g = (||X^-1||_F / ||X||_F)^(1/2), ||X^-1||_F = ||cof||_F / det.
     scale = _step(Y, cof, det, np.sqrt(np.sqrt(_sum_of_squares(cof, tmp) / squares) / det))
+    # Per matrix: after the step at which it passes the test, a matrix stops
+    # (its later steps are no-ops), so its result depends on it alone, not on
+    # the other matrices of the chunk (as in the compiled kernel).
+    stopped = np.zeros(m, dtype=bool)
     for step in range(1, MAX_STEPS):
         fill_periodic(E)
         det = _cofactors_and_det(E, cof, tmp)
@@ -191,36 +198,40 @@ def rotation_factor_scaled(E, work=None):
         excess = scale * scale
         excess *= scale
         excess *= det
-        excess -= 1.0
-        last = excess.max() <= TAU or step == MAX_STEPS - 1
-        if last:
-            ok &= excess <= TAU
-        if step < SCALED_STEPS and not last:
-            # Determinant scaling g = det(X)^(-1/3): g s_k = det(Y_k)^(-1/3).
+        passed = excess <= 1.0 + TAU
+        effective = scale                                  # unscaled: g = 1
+        if step < SCALED_STEPS and not passed.all():
+            # Determinant scaling g = det(X)^(-1/3), i.e. g s_k = det(Y_k)^(-1/3),
+            # except on a matrix's last step (it has passed: scaling no longer helps).
             effective = np.cbrt(det)
             np.reciprocal(effective, out=effective)
-        else:
-            effective = scale                          # unscaled: g = 1
-        scale = _step(Y, cof, det, effective)
-        if last:
+            effective[passed] = scale[passed]
+        scale = _step(Y, cof, det, effective, stopped)
+        stopped |= passed
+        if stopped.all():
             break
-    return ok, scale
+    return ok & stopped, scale
 
 
-def _step(Y, cof, det, effective):
+def _step(Y, cof, det, effective, stopped=None):
     """One Newton step on ``X = s Y`` with scaling ``g``, given ``effective = g s`` (m,).
 
     ``X_{k+1} = (g X + (g X)^{-T}) / 2 = (g s / 2) (Y + cof(Y) / ((g s)^2 det Y))``
     (``cof(c Y) = c^2 cof(Y)``, ``det(c Y) = c^3 det(Y)``): ``Y`` is updated in
     place (``cof`` is overwritten), and the new factor ``s_{k+1} = g s / 2``
-    returned.
+    returned. Where ``stopped``, ``Y`` and ``s`` stay as they are (``Y + 0 cof``
+    is ``Y`` exactly).
     """
     factor = effective * effective
     factor *= det
     np.reciprocal(factor, out=factor)
+    new_scale = effective * 0.5
+    if stopped is not None and stopped.any():
+        factor[stopped] = 0.0
+        new_scale[stopped] = effective[stopped]
     np.multiply(cof, factor, out=cof)
     Y += cof
-    return effective * 0.5
+    return new_scale
 
 
 def _sum_of_squares(X, tmp):
