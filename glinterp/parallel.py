@@ -3,10 +3,16 @@
 The samples are cut into one contiguous piece per worker and each piece is
 written by the curve's own ``write`` into its slice of the output, so the
 result is the same, bit for bit, whatever the number of workers: every sample
-is computed by the same code from the same inputs (the Newton iteration of
-the numpy path stops per chunk, so its pieces start on chunk boundaries). The
-threads run truly in parallel because numpy's ufuncs and BLAS release the GIL,
-and so do the compiled kernels (``nogil``).
+is computed by the same code from the same inputs. The pieces start on chunk
+boundaries, so that the numpy path evaluates exactly the chunks one worker
+would (its Newton iteration stops per matrix, but a chunk's curve rows are one
+BLAS product, whose rounding may depend on where a sample sits in it). The
+threads run in parallel because numpy's ufuncs and BLAS release the GIL, and
+so do the compiled kernels (``nogil``). On the numpy path each call still
+holds the GIL to dispatch (about 250 us per chunk of 8192 samples, ~15% of
+the chunk's time on the Xeon of benchmarks/numpy_path.py), which bounds what
+two threads can gain; ``einsum`` would hold it throughout, so the numpy path
+does not use it.
 """
 
 import numbers

@@ -464,7 +464,10 @@ def _invert_translation(V, scale):
     m = V.shape[1]
     R = V[_ROTATION:ROWS].reshape(3, 3, m)
     p = V[_TRANSLATION:_TRANSLATION + 3]
-    q = np.einsum("ijm,im->jm", R, p)
+    # q_j = sum_i R_ij p_i, by ufuncs (einsum would hold the GIL, see glinterp/parallel.py).
+    q = R[0] * p[0]
+    q += R[1] * p[1]
+    q += R[2] * p[2]
     np.multiply(q, -scale, out=p)
 
 

@@ -1,0 +1,158 @@
+#!/usr/bin/env python
+"""The numpy backend's speed targets, each against its baseline measured in the same run.
+
+    python benchmarks/numpy_path.py              # ~1 minute
+    python benchmarks/numpy_path.py --rounds 5   # more interleaved rounds on a busy machine
+    (from a worktree: PYTHONPATH=. python benchmarks/numpy_path.py)
+
+Everything runs under ``use_backend("numpy")`` (the path without the ``fast``
+extra), BLAS pinned to one thread. Printed, with the CPU's name and the load
+average at the start and the end (the machine may be shared):
+
+1. natural ``sample(100000)`` on the paper's keys against the naive pipeline
+   of ``benchmarks/bench.py`` (scipy ``CubicSpline`` on the 12 entries, then
+   batched ``np.linalg.svd`` with the determinant fix); target <= 0.1x;
+2. where its time goes, per stage: a ``cProfile`` of the real call (C
+   functions not profiled, so the overhead is one hook per Python call),
+   cumulative time in the curve rows (``rows_into``), the Newton polar
+   iteration, the transposed write into the output (which includes its page
+   faults), and the page faults alone (a fresh ``np.zeros((n, 4, 4))`` touched
+   once per page, against the same touch on an array already in memory);
+3. ``interp(t)`` on the same ``t`` shuffled against sorted; target <= 1.2x;
+4. ``sample(10**6, workers=2)`` against ``workers=1`` (results checked
+   identical); target >= 1.7x. This needs both cores: on a machine where other
+   work runs, the load average says how much of the second core was free.
+
+Each figure is the minimum over several repeats, in interleaved rounds, so
+that a burst of other work on the machine inflates neither side of a ratio.
+"""
+
+import os
+
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
+import argparse  # noqa: E402
+import cProfile  # noqa: E402
+import pstats  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import glinterp  # noqa: E402
+from glinterp.backends import use_backend  # noqa: E402
+from glinterp.sampling import CHUNK  # noqa: E402
+
+from bench import best_ms, machine, naive_pipeline  # noqa: E402
+
+N = 100_000
+N_WORKERS = 1_000_000
+# (file, function) of each stage in the profile of sample(n) on the numpy path.
+STAGES = {
+    "rows (the curve's rows_into)": ("sampling.py", "fill"),
+    "Newton polar iteration": ("_polar.py", "rotation_factor_scaled"),
+    "transposed write (with its page faults)": ("sampling.py", "emit"),
+}
+
+
+def stage_profile(interp, n, repeats):
+    """Per stage, the least cumulative time over ``repeats`` profiled calls (ms)."""
+    best = {}
+    for _ in range(repeats):
+        profile = cProfile.Profile(builtins=False)
+        profile.enable()
+        interp.sample(n)
+        profile.disable()
+        stats = pstats.Stats(profile).stats
+        found = {label: 0.0 for label in STAGES}
+        total = 0.0
+        for (path, _, name), (_, _, _, cumulative, _) in stats.items():
+            for label, (file, function) in STAGES.items():
+                if os.path.basename(path) == file and name == function:
+                    found[label] += cumulative
+            if name == "sample" and os.path.basename(path) == "interpolator.py":
+                total = cumulative
+        found["total (profiled)"] = total
+        for label, seconds in found.items():
+            best[label] = min(best.get(label, np.inf), seconds * 1e3)
+    missing = [label for label in STAGES if best[label] == 0.0]
+    if missing:
+        raise SystemExit(f"profile: no time found for {missing}: the stage functions were renamed")
+    return best
+
+
+def page_faults_ms(n, repeats=15):
+    """Fresh zeroed output touched once per 4 KiB page, minus the same on resident memory."""
+    resident = np.zeros((n, 16))
+    resident[:] = 0.0
+    rows_per_page = 4096 // resident[0].nbytes
+
+    def fresh():
+        np.zeros((n, 16))[::rows_per_page, 0] = 1.0
+
+    def warm():
+        resident[::rows_per_page, 0] = 1.0
+    return best_ms(fresh, repeats) - best_ms(warm, repeats)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds (default 3)")
+    args = parser.parse_args(argv)
+    use_backend("numpy")
+    info = machine()
+    print(f"CPU: {info['cpu']}, {info['cores']} cores; numpy {info['numpy']}, scipy {info['scipy']}, "
+          f"Python {info['python']}; backend {glinterp.backend()}, CHUNK = {CHUNK}")
+    print(f"glinterp from {os.path.dirname(glinterp.__file__)}")
+    print("load average (1, 5, 15 min) at the start: " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
+
+    natural = glinterp.paper_interpolator("natural")
+    t_sorted = np.linspace(*natural.domain, N)
+    t_unsorted = np.random.default_rng(0).permutation(t_sorted)
+    error = np.abs(natural.sample(N) - naive_pipeline("natural", natural, N)).max()
+    if not error <= 1e-12:
+        raise SystemExit(f"natural sample differs from the naive SVD pipeline by {error:.2e}")
+    reference = natural.sample(N_WORKERS)
+    if not np.array_equal(natural.sample(N_WORKERS, workers=2), reference):
+        raise SystemExit("workers=2 changed the result")
+    del reference
+
+    best = {}
+
+    def keep(key, function, repeats):
+        best[key] = min(best.get(key, np.inf), best_ms(function, repeats))
+    for _ in range(args.rounds):
+        keep("natural", lambda: natural.sample(N), 15)
+        keep("naive", lambda: naive_pipeline("natural", natural, N), 5)
+        keep("sorted", lambda: natural(t_sorted), 15)
+        keep("unsorted", lambda: natural(t_unsorted), 15)
+        keep("workers=1", lambda: natural.sample(N_WORKERS), 3)
+        keep("workers=2", lambda: natural.sample(N_WORKERS, workers=2), 3)
+    stages = stage_profile(natural, N, 10)
+    faults = page_faults_ms(N)
+    load_at_end = os.getloadavg()
+
+    print(f"\nagreement with the naive SVD pipeline: max |diff| = {error:.1e}; workers=2 identical to 1")
+    print(f"\n1. natural sample({N:,}): {best['natural']:.2f} ms = {N / best['natural'] / 1e3:.2f}M poses/s; "
+          f"naive {best['naive']:.1f} ms; ratio {best['natural'] / best['naive']:.3f}x "
+          f"(target <= 0.1x: {'met' if best['natural'] <= 0.1 * best['naive'] else 'NOT met'})")
+    print(f"\n2. where the time goes (cProfile of sample({N:,}), least of 10 calls; "
+          f"unprofiled: {best['natural']:.2f} ms):")
+    for label, ms in stages.items():
+        print(f"   {label:42} {ms:7.2f} ms  {ms * 1e6 / N:6.1f} ns/pose")
+    print(f"   {'page faults of a fresh (n, 4, 4) output':42} {faults:7.2f} ms  {faults * 1e6 / N:6.1f} ns/pose"
+          " (inside the write above)")
+    ratio = best["unsorted"] / best["sorted"]
+    print(f"\n3. interp(t), t shuffled: {best['unsorted']:.2f} ms vs sorted {best['sorted']:.2f} ms: "
+          f"{ratio:.2f}x (target <= 1.2x: {'met' if ratio <= 1.2 else 'NOT met'})")
+    speedup = best["workers=1"] / best["workers=2"]
+    print(f"\n4. sample({N_WORKERS:,}): workers=1 {best['workers=1']:.1f} ms, workers=2 {best['workers=2']:.1f} ms: "
+          f"speed-up {speedup:.2f}x (target >= 1.7x: {'met' if speedup >= 1.7 else 'NOT met'})")
+    print("\nload average (1, 5, 15 min) at the end: " + ", ".join(f"{x:.2f}" for x in load_at_end))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,129 @@
+"""The numpy backend's fast paths (glinterp/_polar.py, glinterp/sampling.py): correctness only.
+
+Aligned scratch, the per-matrix Newton stop with its per-matrix scale, sorted
+against shuffled parameters, any number of workers, checked against numpy's
+SVD and scipy's CubicSpline (tests/_reference.py), never against glinterp
+itself. Speed is measured in benchmarks/numpy_path.py, not here.
+"""
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation
+
+import glinterp
+from glinterp import _polar
+from glinterp.sampling import CHUNK
+
+from _reference import entries, from_entries, svd_project_se3, svd_project_so3
+
+
+def with_singular_values(sigmas, seed):
+    """Matrices U diag(sigmas) V^T with random rotations U, V; sigmas (n, 3)."""
+    U = Rotation.random(len(sigmas), random_state=seed).as_matrix()
+    V = Rotation.random(len(sigmas), random_state=seed + 1).as_matrix()
+    return U @ (np.asarray(sigmas)[:, :, None] * np.swapaxes(V, -1, -2))
+
+
+def newton(A):
+    """rotation_factor_scaled on (n, 3, 3) -> (ok, R, scale), R (n, 3, 3) = Y * scale."""
+    E = _polar.aligned_empty((5, 3, len(A)))
+    E[:3] = np.transpose(A, (1, 2, 0))
+    with np.errstate(over="raise", invalid="raise", divide="raise"):
+        ok, scale = _polar.rotation_factor_scaled(E)
+    return ok, np.transpose(E[:3] * scale, (2, 0, 1)), scale
+
+
+def natural_reference(interp, t):
+    """scipy's natural CubicSpline on the 12 entries, then the SVD projection."""
+    spline = CubicSpline(interp.times, entries(interp.keys), bc_type="natural")
+    return svd_project_se3(from_entries(spline(t)))
+
+
+@pytest.mark.parametrize("shape", [(7,), (18, CHUNK), (2, 3, 3, 5)])
+def test_aligned_empty_starts_on_a_64_byte_boundary(shape):
+    a = _polar.aligned_empty(shape)
+    assert a.shape == shape and a.dtype == np.float64 and a.flags.c_contiguous
+    assert a.ctypes.data % 64 == 0
+
+
+def test_scratch_rows_are_aligned():
+    V, work = _polar.scratch(18)
+    assert V.shape == (18, CHUNK) and work.shape == (2, 3, 3, CHUNK)
+    assert all(V[r].ctypes.data % 64 == 0 for r in range(18))
+    assert all(work[i, j, k].ctypes.data % 64 == 0 for i in range(2) for j in range(3) for k in range(3))
+
+
+def test_scaled_factors_are_the_svd_polar_factors():
+    rng = np.random.default_rng(40)
+    A = with_singular_values(rng.uniform(0.3, 3.0, (500, 3)), 41)
+    ok, R, scale = newton(A)
+    assert ok.all()
+    assert scale.shape == (500,) and np.isfinite(scale).all()
+    np.testing.assert_allclose(R, svd_project_so3(A), atol=1e-13, rtol=0)
+
+
+def test_a_matrix_result_does_not_depend_on_its_neighbours():
+    # Well-conditioned matrices pass after 3-4 steps, cond ~ 1e3 ones need more:
+    # alone or next to the slow ones, each matrix gets the same bits.
+    rng = np.random.default_rng(42)
+    easy = with_singular_values(rng.uniform(0.9, 1.1, (64, 3)), 43)
+    slow = with_singular_values(np.column_stack([np.full(64, 30.0), np.ones(64), np.full(64, 0.03)]), 45)
+    ok_alone, alone, _ = newton(easy)
+    mixed = np.empty((128, 3, 3))
+    mixed[0::2], mixed[1::2] = easy, slow
+    ok_mixed, together, _ = newton(mixed)
+    assert ok_alone.all() and ok_mixed.all()
+    assert np.array_equal(together[0::2], alone)
+    np.testing.assert_allclose(together[1::2], svd_project_so3(slow), atol=1e-12, rtol=0)
+
+
+def test_rejected_matrices_stay_rejected_and_the_others_exact():
+    rng = np.random.default_rng(46)
+    good = with_singular_values(rng.uniform(0.5, 2.0, (30, 3)), 47)
+    A = np.concatenate([good, -good[:10], good[:10] * 1e-120])
+    ok, R, _ = newton(A)
+    assert ok[:30].all() and not ok[30:].any()
+    np.testing.assert_allclose(R[:30], svd_project_so3(good), atol=1e-13, rtol=0)
+
+
+def test_soa_entry_point_multiplies_the_scale_in():
+    rng = np.random.default_rng(48)
+    A = with_singular_values(rng.uniform(0.5, 2.0, (40, 3)), 49)
+    E = np.empty((5, 3, 40))
+    E[:3] = np.transpose(A, (1, 2, 0))
+    ok, inv_scale = _polar.rotation_factor_soa(E)
+    assert ok.all() and inv_scale == 1.0
+    np.testing.assert_allclose(np.transpose(E[:3], (2, 0, 1)), svd_project_so3(A), atol=1e-13, rtol=0)
+
+
+@pytest.mark.parametrize("n", [1, 5, CHUNK - 1, CHUNK + 1, 3 * CHUNK + 17])
+def test_natural_sample_matches_cubic_spline_and_svd(evaluation_backend, n):
+    interp = glinterp.paper_interpolator("natural")
+    t = np.linspace(*interp.domain, n)
+    np.testing.assert_allclose(interp.sample(n), natural_reference(interp, t), atol=1e-12, rtol=0)
+
+
+@pytest.mark.parametrize("method", ["natural", "bezier", "geodesic"])
+def test_shuffled_t_gives_the_sorted_poses_bit_for_bit(evaluation_backend, method):
+    interp = glinterp.paper_interpolator(method)
+    t = np.linspace(*interp.domain, 2 * CHUNK + 123)
+    order = np.random.default_rng(50).permutation(t.size)
+    assert np.array_equal(interp(t[order]), interp(t)[order])
+
+
+def test_shuffled_t_matches_the_reference(evaluation_backend):
+    interp = glinterp.paper_interpolator("natural")
+    t = np.random.default_rng(51).uniform(*interp.domain, CHUNK + 99)
+    np.testing.assert_allclose(interp(t), natural_reference(interp, t), atol=1e-12, rtol=0)
+
+
+@pytest.mark.parametrize("workers", [2, 3, -1])
+@pytest.mark.parametrize("n", [2 * CHUNK, 5 * CHUNK + 7])
+def test_workers_give_identical_results(evaluation_backend, workers, n):
+    interp = glinterp.paper_interpolator("natural")
+    assert np.array_equal(interp.sample(n, workers=workers), interp.sample(n))
+    t = np.random.default_rng(52).permutation(np.linspace(*interp.domain, n))
+    assert np.array_equal(interp(t, workers=workers), interp(t))
+    gl = interp.getGLInterpolation(n, dtype=np.float32, workers=workers)
+    assert np.array_equal(gl, interp.getGLInterpolation(n, dtype=np.float32))
