@@ -22,6 +22,10 @@ average at the start and the end (the machine may be shared):
 4. ``sample(10**6, workers=2)`` against ``workers=1`` (results checked
    identical); target >= 1.7x. This needs both cores: on a machine where other
    work runs, the load average says how much of the second core was free.
+   Next to it, what two threads gain for plain numpy calls of a given loop
+   length (the GIL is held to dispatch each call and taken back after its
+   loop: when the loops are short next to a thread's wake-up, threads take
+   turns instead of overlapping).
 
 Each figure is the minimum over several repeats, in interleaved rounds, so
 that a burst of other work on the machine inflates neither side of a ratio.
@@ -37,6 +41,7 @@ import cProfile  # noqa: E402
 import pstats  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
+from concurrent.futures import ThreadPoolExecutor  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -44,7 +49,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import glinterp  # noqa: E402
 from glinterp.backends import use_backend  # noqa: E402
-from glinterp.sampling import CHUNK  # noqa: E402
+from glinterp.sampling import CHUNK, WORKER_SPAN  # noqa: E402
 
 from bench import best_ms, machine, naive_pipeline  # noqa: E402
 
@@ -98,6 +103,29 @@ def page_faults_ms(n, repeats=15):
     return best_ms(fresh, repeats) - best_ms(warm, repeats)
 
 
+def thread_gain(columns, calls=400, rounds=5):
+    """(us per call, speed-up) of two threads each running ``calls`` subtracts of (9, columns),
+    each on its own arrays, against one thread running both batches."""
+    pairs = [(np.random.rand(9, columns), np.random.rand(9, columns)) for _ in range(2)]
+
+    def job(pair):
+        a, b = pair
+        for _ in range(calls):
+            np.subtract(a, b, out=a)
+    serial = parallel = np.inf
+    with ThreadPoolExecutor(2) as pool:
+        for _ in range(rounds):
+            start = time.perf_counter()
+            job(pairs[0])
+            job(pairs[1])
+            serial = min(serial, time.perf_counter() - start)
+            start = time.perf_counter()
+            for future in [pool.submit(job, pair) for pair in pairs]:
+                future.result()
+            parallel = min(parallel, time.perf_counter() - start)
+    return serial / (2 * calls) * 1e6, serial / parallel
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds (default 3)")
@@ -132,6 +160,7 @@ def main(argv=None):
         keep("workers=1", lambda: natural.sample(N_WORKERS), 3)
         keep("workers=2", lambda: natural.sample(N_WORKERS, workers=2), 3)
     stages = stage_profile(natural, N, 10)
+    threads = {columns: thread_gain(columns) for columns in (CHUNK, WORKER_SPAN, 8 * CHUNK)}
     faults = page_faults_ms(N)
     load_at_end = os.getloadavg()
 
@@ -149,8 +178,13 @@ def main(argv=None):
     print(f"\n3. interp(t), t shuffled: {best['unsorted']:.2f} ms vs sorted {best['sorted']:.2f} ms: "
           f"{ratio:.2f}x (target <= 1.2x: {'met' if ratio <= 1.2 else 'NOT met'})")
     speedup = best["workers=1"] / best["workers=2"]
-    print(f"\n4. sample({N_WORKERS:,}): workers=1 {best['workers=1']:.1f} ms, workers=2 {best['workers=2']:.1f} ms: "
-          f"speed-up {speedup:.2f}x (target >= 1.7x: {'met' if speedup >= 1.7 else 'NOT met'})")
+    print(f"\n4. sample({N_WORKERS:,}): workers=1 {best['workers=1']:.1f} ms, "
+          f"workers=2 {best['workers=2']:.1f} ms: speed-up {speedup:.2f}x "
+          f"(target >= 1.7x: {'met' if speedup >= 1.7 else 'NOT met'})")
+    print("   what two threads gain on this machine for numpy calls of one loop length "
+          "(each thread its own arrays, 2 x 400 calls of a 9-row subtract):")
+    for columns, (loop_us, gain) in threads.items():
+        print(f"   {columns:6} columns, {loop_us:6.1f} us per call: 2-thread speed-up {gain:.2f}x")
     print("\nload average (1, 5, 15 min) at the end: " + ", ".join(f"{x:.2f}" for x in load_at_end))
 
 

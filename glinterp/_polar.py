@@ -68,8 +68,8 @@ import threading
 
 import numpy as np
 
-__all__ = ["rotation_factor_soa", "rotation_factor_scaled", "scratch", "aligned_empty", "CHUNK", "TAU", "SCALED_STEPS", "MAX_STEPS", "DET_MIN",
-           "DET_MAX", "COND_MAX"]
+__all__ = ["rotation_factor_soa", "rotation_factor_scaled", "scratch", "aligned_empty", "CHUNK", "TAU",
+           "SCALED_STEPS", "MAX_STEPS", "DET_MIN", "DET_MAX", "COND_MAX"]
 
 #: Matrices per chunk: the working set (~2.4 MB with the curve rows) stays in
 #: L2/L3, and numpy's per-call overhead is small next to the work per call.
@@ -89,8 +89,8 @@ COND_MAX = 1e6
 _SCRATCH = threading.local()
 
 
-def scratch(rows):
-    """This thread's reusable ``(rows, CHUNK)`` buffer and ``(2, 3, 3, CHUNK)`` work space.
+def scratch(rows, span=CHUNK):
+    """This thread's reusable ``(rows, span)`` buffer and ``(2, 3, 3, span)`` work space.
 
     Reused across calls because a fresh 2.4 MB of scratch costs ~1.4 ms of page
     faults per call here, more than 10% of sampling 100,000 poses. Slice
@@ -99,9 +99,9 @@ def scratch(rows):
     cache = getattr(_SCRATCH, "buffers", None)
     if cache is None:
         cache = _SCRATCH.buffers = {}
-    if rows not in cache:
-        cache[rows] = (aligned_empty((rows, CHUNK)), aligned_empty((2, 3, 3, CHUNK)))
-    return cache[rows]
+    if (rows, span) not in cache:
+        cache[rows, span] = (aligned_empty((rows, span)), aligned_empty((2, 3, 3, span)))
+    return cache[rows, span]
 
 
 def aligned_empty(shape):

@@ -23,7 +23,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from .errors import GlinterpError
-from .sampling import CHUNK, scatter_rows
+from .sampling import CHUNK, scatter_rows, worker_span
 
 __all__ = ["as_workers", "cpu_count", "write_parallel"]
 
@@ -164,7 +164,8 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
     def piece(p):
         lo, hi = bounds[p], bounds[p + 1]
         if hi > lo:
-            curve.write(t[lo:hi], out[lo:hi], **flags)
+            with worker_span():
+                curve.write(t[lo:hi], out[lo:hi], **flags)
 
     pool = _pool(pieces)
     for future in [pool.submit(piece, p) for p in range(pieces)]:
