@@ -168,12 +168,15 @@ def main(argv=None):
     print(f"\n1. natural sample({N:,}): {best['natural']:.2f} ms = {N / best['natural'] / 1e3:.2f}M poses/s; "
           f"naive {best['naive']:.1f} ms; ratio {best['natural'] / best['naive']:.3f}x "
           f"(target <= 0.1x: {'met' if best['natural'] <= 0.1 * best['naive'] else 'NOT met'})")
-    print(f"\n2. where the time goes (cProfile of sample({N:,}), least of 10 calls; "
-          f"unprofiled: {best['natural']:.2f} ms):")
+    print(f"\n2. where the time goes: cProfile of sample({N:,}), least of 10 calls (its hooks add time: "
+          f"the last column is the stage's share of the profiled total times the unprofiled "
+          f"{best['natural']:.2f} ms):")
     for label, ms in stages.items():
-        print(f"   {label:42} {ms:7.2f} ms  {ms * 1e6 / N:6.1f} ns/pose")
-    print(f"   {'page faults of a fresh (n, 4, 4) output':42} {faults:7.2f} ms  {faults * 1e6 / N:6.1f} ns/pose"
-          " (inside the write above)")
+        share = ms / stages["total (profiled)"]
+        print(f"   {label:42} {ms:7.2f} ms profiled, {share:4.0%}: {share * best['natural']:6.2f} ms "
+              f"= {share * best['natural'] * 1e6 / N:5.1f} ns/pose")
+    print(f"   {'page faults of a fresh (n, 4, 4) output':42} {faults:7.2f} ms unprofiled "
+          f"= {faults * 1e6 / N:5.1f} ns/pose (part of the write above)")
     ratio = best["unsorted"] / best["sorted"]
     print(f"\n3. interp(t), t shuffled: {best['unsorted']:.2f} ms vs sorted {best['sorted']:.2f} ms: "
           f"{ratio:.2f}x (target <= 1.2x: {'met' if ratio <= 1.2 else 'NOT met'})")
