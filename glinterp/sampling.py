@@ -450,14 +450,20 @@ class PoseWriter:
                 np.multiply(V[row], scale, out=chunk_out[:, column])
             for row, column in translation_columns:
                 chunk_out[:, column] = V[row]
-            for column, value in constant_columns:
-                if value or not zeroed or order is not None:
-                    chunk_out[:, column] = value
-            if order is not None:
+            if order is None:
+                for column, value in constant_columns:
+                    if value or not zeroed:
+                        chunk_out[:, column] = value
+            else:
                 scatter_rows(flat, order[start:stop], chunk_out)
 
         span = _span()
-        chunk_buffer = None if order is None else np.empty((min(n, span), 16), dtype=flat.dtype)
+        chunk_buffer = None
+        if order is not None:
+            # The constant entries of the reused buffer are written once, not per chunk.
+            chunk_buffer = np.empty((min(n, span), 16), dtype=flat.dtype)
+            for column, value in constant_columns:
+                chunk_buffer[:, column] = value
         bad = _chunks(n, fill, emit, project=self._exact is not None, span=span)
         return bad if order is None else order[bad]
 

@@ -104,12 +104,15 @@ def test_natural_sample_matches_cubic_spline_and_svd(evaluation_backend, n):
     np.testing.assert_allclose(interp.sample(n), natural_reference(interp, t), atol=1e-12, rtol=0)
 
 
+@pytest.mark.parametrize("inverse", [False, True], ids=["poses", "inverse"])
 @pytest.mark.parametrize("method", ["natural", "bezier", "geodesic"])
-def test_shuffled_t_gives_the_sorted_poses_bit_for_bit(evaluation_backend, method):
-    interp = glinterp.paper_interpolator(method)
+def test_shuffled_t_gives_the_sorted_poses_bit_for_bit(evaluation_backend, method, inverse):
+    interp = glinterp.paper_interpolator(method).copy(interpolate_inverse=inverse)
     t = np.linspace(*interp.domain, 2 * CHUNK + 123)
     order = np.random.default_rng(50).permutation(t.size)
-    assert np.array_equal(interp(t[order]), interp(t)[order])
+    shuffled = interp(t[order])
+    assert np.array_equal(shuffled, interp(t)[order])
+    np.testing.assert_array_equal(shuffled[:, 3], np.broadcast_to([0.0, 0.0, 0.0, 1.0], (t.size, 4)))
 
 
 def test_shuffled_t_matches_the_reference(evaluation_backend):
