@@ -49,7 +49,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import glinterp  # noqa: E402
 from glinterp.backends import use_backend  # noqa: E402
-from glinterp.sampling import CHUNK, WORKER_SPAN  # noqa: E402
+from glinterp.sampling import CHUNK  # noqa: E402
 
 from bench import best_ms, machine, naive_pipeline  # noqa: E402
 
@@ -160,7 +160,7 @@ def main(argv=None):
         keep("workers=1", lambda: natural.sample(N_WORKERS), 3)
         keep("workers=2", lambda: natural.sample(N_WORKERS, workers=2), 3)
     stages = stage_profile(natural, N, 10)
-    threads = {columns: thread_gain(columns) for columns in (CHUNK, WORKER_SPAN, 8 * CHUNK)}
+    threads = {columns: thread_gain(columns) for columns in (CHUNK, 4 * CHUNK, 8 * CHUNK)}
     faults = page_faults_ms(N)
     load_at_end = os.getloadavg()
 

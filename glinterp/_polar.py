@@ -89,8 +89,8 @@ COND_MAX = 1e6
 _SCRATCH = threading.local()
 
 
-def scratch(rows, span=CHUNK):
-    """This thread's reusable ``(rows, span)`` buffer and ``(2, 3, 3, span)`` work space.
+def scratch(rows):
+    """This thread's reusable ``(rows, CHUNK)`` buffer and ``(2, 3, 3, CHUNK)`` work space.
 
     Reused across calls because a fresh 2.4 MB of scratch costs ~1.4 ms of page
     faults per call here, more than 10% of sampling 100,000 poses. Slice
@@ -99,9 +99,9 @@ def scratch(rows, span=CHUNK):
     cache = getattr(_SCRATCH, "buffers", None)
     if cache is None:
         cache = _SCRATCH.buffers = {}
-    if (rows, span) not in cache:
-        cache[rows, span] = (aligned_empty((rows, span)), aligned_empty((2, 3, 3, span)))
-    return cache[rows, span]
+    if rows not in cache:
+        cache[rows] = (aligned_empty((rows, CHUNK)), aligned_empty((2, 3, 3, CHUNK)))
+    return cache[rows]
 
 
 def aligned_empty(shape):

@@ -8,11 +8,13 @@ boundaries, so that the numpy path evaluates exactly the chunks one worker
 would (its Newton iteration stops per matrix, but a chunk's curve rows are one
 BLAS product, whose rounding may depend on where a sample sits in it). The
 threads run in parallel because numpy's ufuncs and BLAS release the GIL, and
-so do the compiled kernels (``nogil``). On the numpy path each call still
-holds the GIL to dispatch (about 250 us per chunk of 8192 samples, ~15% of
-the chunk's time on the Xeon of benchmarks/numpy_path.py), which bounds what
-two threads can gain; ``einsum`` would hold it throughout, so the numpy path
-does not use it.
+so do the compiled kernels (``nogil``, one call per piece). The numpy path
+makes ~130 ufunc calls per chunk of 8192 samples: each holds the GIL to
+dispatch (~250 us per chunk in all, ~15% of the chunk's time) and takes it
+back after a loop of only 2-20 us, shorter than a thread waiting for the GIL
+takes to wake up on a virtual machine, so there two threads mostly take
+turns (benchmarks/numpy_path.py measures it); ``einsum`` would hold the GIL
+throughout, so the numpy path does not use it.
 """
 
 import numbers
@@ -23,7 +25,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from .errors import GlinterpError
-from .sampling import CHUNK, scatter_rows, worker_span
+from .sampling import CHUNK, scatter_rows
 
 __all__ = ["as_workers", "cpu_count", "write_parallel"]
 
@@ -164,8 +166,7 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
     def piece(p):
         lo, hi = bounds[p], bounds[p + 1]
         if hi > lo:
-            with worker_span():
-                curve.write(t[lo:hi], out[lo:hi], **flags)
+            curve.write(t[lo:hi], out[lo:hi], **flags)
 
     pool = _pool(pieces)
     for future in [pool.submit(piece, p) for p in range(pieces)]:

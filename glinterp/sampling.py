@@ -19,9 +19,7 @@ The same chunk driver projects plain batches of matrices for
 one set of acceptance rules, and the SVD for every matrix it hands back.
 """
 
-import threading
 from collections.abc import Callable
-from contextlib import contextmanager
 
 import numpy as np
 
@@ -30,7 +28,7 @@ from . import lie
 from .backends import backend
 from .errors import GlinterpError
 
-__all__ = ["ROWS", "CHUNK", "WORKER_SPAN", "worker_span", "SE3Curve", "PoseWriter", "ambient_rows",
+__all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows",
            "newton_rotations", "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER", "KERNEL_ROTATION_VECTOR",
            "write_compiled", "scatter_rows"]
 
@@ -200,65 +198,20 @@ def ambient_rows(entries: np.ndarray, W: np.ndarray) -> np.ndarray:
     return np.concatenate([blocks[..., 3], rotation], axis=-1)
 
 
-#: Samples per Newton and write pass in a worker thread of :mod:`glinterp.parallel`.
-#: Each numpy call holds the GIL while it dispatches and releases it for its
-#: loop; on a chunk of CHUNK samples the loops are 2-20 us, shorter than the
-#: time a thread waiting for the GIL takes to wake up on a virtual machine, so
-#: two threads mostly take turns. Four times longer loops let them overlap,
-#: at the price of a working set beyond L2 (see benchmarks/numpy_path.py).
-WORKER_SPAN = 4 * CHUNK
-
-_THREAD = threading.local()
-
-
-@contextmanager
-def worker_span():
-    """Within, this thread's numpy path projects and writes :data:`WORKER_SPAN` samples per pass.
-
-    The curve rows are still evaluated CHUNK samples per call, and the Newton
-    iteration and the write act on each sample alone, so the poses are the
-    same, bit for bit, as with one chunk per pass.
-
-    Returns
-    -------
-    contextmanager
-
-    Raises
-    ------
-    Nothing of its own (what the body raises passes through).
-
-    Examples
-    --------
-    >>> with worker_span():
-    ...     pass
-    """
-    _THREAD.span = WORKER_SPAN
-    try:
-        yield
-    finally:
-        _THREAD.span = CHUNK
-
-
-def _span():
-    return getattr(_THREAD, "span", CHUNK)
-
-
-def _chunks(n, fill, emit, project, span=CHUNK):
+def _chunks(n, fill, emit, project):
     """The one chunk driver: ``fill(start, stop, V)`` writes the evaluated rows
-    of samples ``start:stop`` into ``V`` (ROWS, m), CHUNK samples per call; with
-    ``project`` the rotation rows are replaced by ``Y`` with ``Y * scale``
-    (scale (m,)) the rotation factors, ``span`` samples per pass (a multiple of
-    CHUNK); ``emit(start, stop, V, scale)`` consumes the pass. Returns the sample
-    indices the Newton iteration did not accept (their rows are garbage)."""
-    V, work = scratch(_BUFFER_ROWS, span)
+    of samples ``start:stop`` into ``V`` (ROWS, m); with ``project`` the
+    rotation rows are replaced by ``Y`` with ``Y * scale`` (scale (m,)) the
+    rotation factors; ``emit(start, stop, V, scale)`` consumes the chunk.
+    Returns the sample indices the Newton iteration did not accept (their rows
+    are garbage)."""
+    V, work = scratch(_BUFFER_ROWS)
     rejected = []
-    for start in range(0, n, span):
-        stop = min(start + span, n)
+    for start in range(0, n, CHUNK):
+        stop = min(start + CHUNK, n)
         m = stop - start
         Vm = V[:, :m]
-        for lo in range(start, stop, CHUNK):
-            hi = min(lo + CHUNK, stop)
-            fill(lo, hi, Vm[:ROWS, lo - start:hi - start])
+        fill(start, stop, Vm[:ROWS])
         scale = 1.0
         if project:
             ok, scale = rotation_factor_scaled(Vm[_ROTATION:].reshape(5, 3, m), work[..., :m])
@@ -457,14 +410,13 @@ class PoseWriter:
             else:
                 scatter_rows(flat, order[start:stop], chunk_out)
 
-        span = _span()
         chunk_buffer = None
         if order is not None:
             # The constant entries of the reused buffer are written once, not per chunk.
-            chunk_buffer = np.empty((min(n, span), 16), dtype=flat.dtype)
+            chunk_buffer = np.empty((min(n, CHUNK), 16), dtype=flat.dtype)
             for column, value in constant_columns:
                 chunk_buffer[:, column] = value
-        bad = _chunks(n, fill, emit, project=self._exact is not None, span=span)
+        bad = _chunks(n, fill, emit, project=self._exact is not None)
         return bad if order is None else order[bad]
 
 

@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation
 
 import glinterp
 from glinterp import _polar
-from glinterp.sampling import CHUNK, WORKER_SPAN, worker_span
+from glinterp.sampling import CHUNK
 
 from _reference import entries, from_entries, svd_project_se3, svd_project_so3
 
@@ -130,19 +130,4 @@ def test_workers_give_identical_results(evaluation_backend, workers, n):
     assert np.array_equal(interp(t, workers=workers), interp(t))
     gl = interp.getGLInterpolation(n, dtype=np.float32, workers=workers)
     assert np.array_equal(gl, interp.getGLInterpolation(n, dtype=np.float32))
-
-
-@pytest.mark.parametrize("method", ["natural", "cardinal", "bezier", "geodesic"])
-def test_worker_span_gives_the_same_poses_bit_for_bit(evaluation_backend, method):
-    interp = glinterp.paper_interpolator(method)
-    n = 2 * WORKER_SPAN + 3 * CHUNK + 11
-    t = np.linspace(*interp.domain, n)
-    one_chunk_per_pass = interp(t)
-    with worker_span():
-        wide = interp(t)
-        wide_gl = interp.getGLInterpolation(n, dtype=np.float32)
-    assert np.array_equal(wide, one_chunk_per_pass)
-    assert np.array_equal(wide_gl, interp.getGLInterpolation(n, dtype=np.float32))
-    if method == "natural":
-        np.testing.assert_allclose(wide, natural_reference(interp, t), atol=1e-12, rtol=0)
 
