@@ -3,10 +3,18 @@
 The samples are cut into one contiguous piece per worker and each piece is
 written by the curve's own ``write`` into its slice of the output, so the
 result is the same, bit for bit, whatever the number of workers: every sample
-is computed by the same code from the same inputs (the Newton iteration of
-the numpy path stops per chunk, so its pieces start on chunk boundaries). The
-threads run truly in parallel because numpy's ufuncs and BLAS release the GIL,
-and so do the compiled kernels (``nogil``).
+is computed by the same code from the same inputs. The pieces start on chunk
+boundaries, so that the numpy path evaluates exactly the chunks one worker
+would (its Newton iteration stops per matrix, but a chunk's curve rows are one
+BLAS product, whose rounding may depend on where a sample sits in it). The
+threads run in parallel because numpy's ufuncs and BLAS release the GIL, and
+so do the compiled kernels (``nogil``, one call per piece). The numpy path
+makes ~130 ufunc calls per chunk of 8192 samples: each holds the GIL to
+dispatch (~250 us per chunk in all, ~15% of the chunk's time) and takes it
+back after a loop of only 2-20 us, shorter than a thread waiting for the GIL
+takes to wake up on a virtual machine, so there two threads mostly take
+turns (benchmarks/numpy_path.py measures it); ``einsum`` would hold the GIL
+throughout, so the numpy path does not use it.
 """
 
 import numbers

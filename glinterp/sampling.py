@@ -23,13 +23,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ._polar import CHUNK, rotation_factor_soa, scratch
+from ._polar import CHUNK, rotation_factor_scaled, scratch
 from . import lie
 from .backends import backend
 from .errors import GlinterpError
 
-__all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows", "newton_rotations",
-           "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER", "KERNEL_ROTATION_VECTOR",
+__all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows",
+           "newton_rotations", "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER", "KERNEL_ROTATION_VECTOR",
            "write_compiled", "scatter_rows"]
 
 #: Curve kinds of the compiled kernels (:mod:`glinterp.kernels`): a piecewise
@@ -201,9 +201,10 @@ def ambient_rows(entries: np.ndarray, W: np.ndarray) -> np.ndarray:
 def _chunks(n, fill, emit, project):
     """The one chunk driver: ``fill(start, stop, V)`` writes the evaluated rows
     of samples ``start:stop`` into ``V`` (ROWS, m); with ``project`` the
-    rotation rows are replaced by their rotation factor times ``scale``;
-    ``emit(start, stop, V, scale)`` consumes the chunk. Returns the sample
-    indices the Newton iteration did not accept (their rows are garbage)."""
+    rotation rows are replaced by ``Y`` with ``Y * scale`` (scale (m,)) the
+    rotation factors; ``emit(start, stop, V, scale)`` consumes the chunk.
+    Returns the sample indices the Newton iteration did not accept (their rows
+    are garbage)."""
     V, work = scratch(_BUFFER_ROWS)
     rejected = []
     for start in range(0, n, CHUNK):
@@ -213,7 +214,7 @@ def _chunks(n, fill, emit, project):
         fill(start, stop, Vm[:ROWS])
         scale = 1.0
         if project:
-            ok, scale = rotation_factor_soa(Vm[_ROTATION:].reshape(5, 3, m), work[..., :m])
+            ok, scale = rotation_factor_scaled(Vm[_ROTATION:].reshape(5, 3, m), work[..., :m])
             if not ok.all():
                 rejected.append(start + np.flatnonzero(~ok))
         emit(start, stop, Vm, scale)
@@ -262,7 +263,7 @@ def newton_rotations(M: np.ndarray, out: np.ndarray) -> np.ndarray:
 
     def emit(start, stop, V, scale):
         rotation = V[_ROTATION:ROWS].reshape(3, 3, stop - start)
-        np.multiply(rotation.transpose(2, 0, 1), scale, out=out[start:stop])
+        np.multiply(rotation.transpose(2, 0, 1), scale[:, None, None], out=out[start:stop])
 
     return _chunks(len(M), fill, emit, project=True)
 
@@ -402,13 +403,19 @@ class PoseWriter:
                 np.multiply(V[row], scale, out=chunk_out[:, column])
             for row, column in translation_columns:
                 chunk_out[:, column] = V[row]
-            for column, value in constant_columns:
-                if value or not zeroed or order is not None:
-                    chunk_out[:, column] = value
-            if order is not None:
+            if order is None:
+                for column, value in constant_columns:
+                    if value or not zeroed:
+                        chunk_out[:, column] = value
+            else:
                 scatter_rows(flat, order[start:stop], chunk_out)
 
-        chunk_buffer = None if order is None else np.empty((min(n, CHUNK), 16), dtype=flat.dtype)
+        chunk_buffer = None
+        if order is not None:
+            # The constant entries of the reused buffer are written once, not per chunk.
+            chunk_buffer = np.empty((min(n, CHUNK), 16), dtype=flat.dtype)
+            for column, value in constant_columns:
+                chunk_buffer[:, column] = value
         bad = _chunks(n, fill, emit, project=self._exact is not None)
         return bad if order is None else order[bad]
 
@@ -464,7 +471,10 @@ def _invert_translation(V, scale):
     m = V.shape[1]
     R = V[_ROTATION:ROWS].reshape(3, 3, m)
     p = V[_TRANSLATION:_TRANSLATION + 3]
-    q = np.einsum("ijm,im->jm", R, p)
+    # q_j = sum_i R_ij p_i, by ufuncs (einsum would hold the GIL, see glinterp/parallel.py).
+    q = R[0] * p[0]
+    q += R[1] * p[1]
+    q += R[2] * p[2]
     np.multiply(q, -scale, out=p)
 
 
