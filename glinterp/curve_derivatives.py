@@ -31,12 +31,16 @@ import numpy as np
 from ._polar import CHUNK, rotation_factor_soa
 from .backends import backend
 from .errors import GlinterpError
-from .motion import FRAMES
+from .motion import FRAMES, angular_jet, inverse_jet
 from .polar_derivatives import MAX_ORDER, rotation_jet_flat, rotation_jet_soa
 from .projection import project_so3
 
 __all__ = ["ppoly_jet", "bezier_jet", "bezier_derivative_controls", "geodesic_jet",
-           "projected_jet", "ppoly_rate_table", "ppoly_rates", "ppoly_projected_jet", "MAX_ORDER"]
+           "projected_jet", "ppoly_rate_table", "ppoly_rates", "ppoly_projected_jet", "bezier_rate_table",
+           "bezier_rates", "jet_rates", "check_rate_arguments", "RATE_CHUNK", "MAX_ORDER"]
+
+#: Samples per pass of :func:`jet_rates` (a multiple of the numpy path's chunk).
+RATE_CHUNK = 1 << 15
 
 
 def _check_order(order):
@@ -393,16 +397,7 @@ def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int
     its translation ``-Q^T p`` has derivatives
     ``-sum_j C(k, j) j! P_j^T Q^T p^(k - j)``.
     """
-    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)):
-        raise TypeError(f"order must be an int, got {type(order).__name__} {order!r}")
-    if order not in (1, 2):
-        raise GlinterpError(f"order must be 1 or 2 for ppoly_rates, got {order!r}")
-    if not isinstance(frame, str):
-        raise TypeError(f"frame must be a str, 'world' or 'body', got {type(frame).__name__} {frame!r}")
-    if frame not in FRAMES:
-        raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
-    if not isinstance(inverse, (bool, np.bool_)):
-        raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
+    check_rate_arguments(order, frame, inverse)
     t = np.asarray(t, dtype=np.float64)
     if backend() == "numba" and table.shape[2] == 4:
         return _rates_compiled(breaks, table, t, order, frame, inverse)
@@ -421,11 +416,16 @@ def _rates_compiled(breaks, table, t, order, frame, inverse):
                                    out[0], out[-1], rejected)
     if singular >= 0:
         return _rates_numpy(breaks, table, t, order, frame, inverse)     # raises its error
+    _recompute(out, rejected, lambda bad: _rates_numpy(breaks, table, flat[bad], order, frame, inverse))
+    return out
+
+
+def _recompute(out, rejected, exact):
+    """``out[k][bad] = exact(bad)[k]`` for the samples ``bad`` the Newton iteration rejected."""
     bad = np.flatnonzero(rejected)
     if bad.size:
-        for rates, exact in zip(out, _rates_numpy(breaks, table, flat[bad], order, frame, inverse)):
-            rates[bad] = exact
-    return out
+        for rates, values in zip(out, exact(bad)):
+            rates[bad] = values
 
 
 def _rates_numpy(breaks, table, t, order, frame, inverse):
@@ -449,4 +449,203 @@ def _rates_numpy(breaks, table, t, order, frame, inverse):
                     angular = np.einsum("ijm,jm->im", Q, angular)
             out[k - 1][start:stop, :3] = angular.T
             out[k - 1][start:stop, 3:] = linear.T
+    return out
+
+
+def check_rate_arguments(order, frame, inverse=False) -> None:
+    """Validate the arguments of a curve's ``rates(t, order, *, frame, inverse)``.
+
+    Parameters
+    ----------
+    order : {1, 2}
+    frame : {"world", "body"}
+    inverse : bool
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    TypeError
+        ``order`` not an int, ``frame`` not a str, ``inverse`` not a bool.
+    GlinterpError
+        ``order`` not 1 or 2, ``frame`` not "world" or "body".
+
+    Examples
+    --------
+    >>> check_rate_arguments(3, "world")
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: order must be 1 or 2 for rates, got 3
+    """
+    if isinstance(order, (bool, np.bool_)) or not isinstance(order, (int, np.integer)):
+        raise TypeError(f"order must be an int, got {type(order).__name__} {order!r}")
+    if order not in (1, 2):
+        raise GlinterpError(f"order must be 1 or 2 for rates, got {order!r}")
+    if not isinstance(frame, str):
+        raise TypeError(f"frame must be a str, 'world' or 'body', got {type(frame).__name__} {frame!r}")
+    if frame not in FRAMES:
+        raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
+    if not isinstance(inverse, (bool, np.bool_)):
+        raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
+
+
+def jet_rates(derivatives, t: np.ndarray, order: int, frame: str, inverse: bool) -> list:
+    """``[[omega, v], ...]`` of any curve from its ``derivatives`` jets, in passes of RATE_CHUNK samples.
+
+    Parameters
+    ----------
+    derivatives : callable
+        ``derivatives(t, order) -> [M, M', ...]`` (n, 4, 4) each (the SE(3) curve protocol).
+    t : ndarray, shape (n,)
+    order : {1, 2}
+    frame : {"world", "body"}
+    inverse : bool
+        The rates of the inverse poses (:func:`~glinterp.motion.inverse_jet`).
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 6)
+        :func:`~glinterp.motion.angular_jet` of the jets.
+
+    Raises
+    ------
+    GlinterpError
+        Whatever ``derivatives`` raises.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.geodesic import GeodesicCurve
+    >>> from glinterp import rotation
+    >>> curve = GeodesicCurve(np.array([0.0, 2.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
+    >>> jet_rates(curve.derivatives, np.array([1.0]), 1, "world", False)[0].round(12).tolist()
+    [[0.0, 0.0, 0.785398163397, 0.0, 0.0, 0.0]]
+    """
+    out = [np.empty((t.size, 6)) for _ in range(order)]
+    for start in range(0, t.size, RATE_CHUNK):
+        stop = min(start + RATE_CHUNK, t.size)
+        jet = derivatives(t[start:stop], order)
+        if inverse:
+            jet = inverse_jet(jet)
+        for target, rates in zip(out, angular_jet(jet, frame=frame)):
+            target[start:stop] = rates
+    return out
+
+
+def bezier_rate_table(control: np.ndarray, t0: float, t1: float, W: np.ndarray) -> tuple:
+    """The compiled Bezier rates' data (:func:`bezier_rates`): build it once per curve and ``W``.
+
+    Parameters
+    ----------
+    control : ndarray, shape (K, 12)
+        The control points: the 3x4 upper blocks, row-major.
+    t0, t1 : float
+        The domain.
+    W : ndarray, shape (3, 3)
+
+    Returns
+    -------
+    tuple
+        ``(table, degrees, factors, logarithmic)``: ``table`` (3, 12, K) the
+        controls of derivatives 0, 1, 2 (:func:`bezier_derivative_controls`),
+        rows 0..8 the rotation block times ``W``, 9..11 the translation;
+        ``degrees`` (3,) their degrees; ``factors`` (3, K) the binomials
+        ``C(degree, j)`` (exact integers), or their logarithms where
+        ``logarithmic`` (3,) (beyond 64 control points, as the order-0 kernel).
+
+    Raises
+    ------
+    ValueError
+        ``control`` not (K, 12) (numpy's reshape error).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> table, degrees, factors, _ = bezier_rate_table(np.zeros((4, 12)), 0.0, 1.0, np.eye(3))
+    >>> table.shape, degrees.tolist(), factors[0].tolist()
+    ((3, 12, 4), [3, 2, 1], [1.0, 3.0, 3.0, 1.0])
+    """
+    from scipy.special import gammaln      # on first use, as PPoly
+    control = np.asarray(control, dtype=np.float64)
+    K = len(control)
+    table = np.zeros((3, 12, K))
+    degrees = np.zeros(3, dtype=np.int64)
+    factors = np.zeros((3, K))
+    logarithmic = np.zeros(3, dtype=bool)
+    for d, P in enumerate(bezier_derivative_controls(control, t0, t1, 2)):
+        blocks = P.reshape(-1, 3, 4)
+        table[d, :9, :len(P)] = (blocks[..., :3] @ W).reshape(-1, 9).T
+        table[d, 9:, :len(P)] = blocks[..., 3].T
+        degree = len(P) - 1
+        j = np.arange(degree + 1, dtype=np.float64)
+        log_binomial = gammaln(degree + 1.0) - gammaln(j + 1.0) - gammaln(degree - j + 1.0)
+        degrees[d] = degree
+        logarithmic[d] = degree + 1 > _BEZIER_DIRECT_MAX
+        factors[d, :degree + 1] = log_binomial if logarithmic[d] else np.round(np.exp(log_binomial))
+    return table, degrees, factors, logarithmic
+
+
+# Up to this many control points the Bernstein weights are products of powers (as order 0).
+_BEZIER_DIRECT_MAX = 64
+
+
+def bezier_rates(control: np.ndarray, t0: float, t1: float, W: np.ndarray, t: np.ndarray, order: int, *,
+                 frame: str = "world", inverse: bool = False, table: tuple | None = None) -> list:
+    """Angular and linear velocity (and acceleration) of a Bezier curve projected onto SE(3).
+
+    Parameters
+    ----------
+    control : ndarray, shape (K, 12)
+        The control points (3x4 upper blocks, row-major).
+    t0, t1 : float
+        The domain; ``t`` is clamped to it, as the curve itself.
+    W : ndarray, shape (3, 3)
+        The projection metric (validated by the caller).
+    t : ndarray, shape (n,)
+    order : {1, 2}
+    frame : {"world", "body"}
+    inverse : bool
+        The rates of the inverse poses (``interpolate_inverse``).
+    table : tuple, optional
+        :func:`bezier_rate_table` of the same curve and ``W`` (built here if not given).
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 6)
+        As :func:`ppoly_rates`. Under the ``"numba"`` backend the compiled
+        kernel (glinterp/rate_kernels.py); under ``"numpy"``, and for the
+        samples the Newton iteration rejects, :func:`jet_rates` of
+        :func:`projected_jet` of :func:`bezier_jet`.
+
+    Raises
+    ------
+    GlinterpError
+        A bad ``order`` or ``frame``; a sample on the projection's singular set.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> control = np.tile(np.eye(4)[:3].ravel(), (3, 1)); control[2, 3] = 4.0   # x from 0 to 4
+    >>> bezier_rates(control, 0.0, 2.0, np.eye(3), np.array([2.0]), 1)[0].tolist()
+    [[0.0, 0.0, 0.0, 4.0, 0.0, 0.0]]
+    """
+    check_rate_arguments(order, frame, inverse)
+    t = np.ascontiguousarray(np.asarray(t, dtype=np.float64).reshape(-1))
+
+    def exact(samples):
+        return jet_rates(lambda x, k: projected_jet(bezier_jet(control, t0, t1, x, k), W), samples, order,
+                         frame, bool(inverse))
+    if backend() != "numba":
+        return exact(t)
+    from . import rate_kernels
+    data = bezier_rate_table(control, t0, t1, W) if table is None else table
+    out = [np.empty((t.size, 6)) for _ in range(order)]
+    rejected = np.zeros(t.size, dtype=bool)
+    singular = rate_kernels.bezier_rates(t, np.array([t0, t1], dtype=np.float64), *data, order,
+                                         frame == "world", bool(inverse), out[0], out[-1], rejected)
+    if singular >= 0:
+        return exact(t)                # raises the numpy path's error
+    _recompute(out, rejected, lambda bad: exact(t[bad]))
     return out

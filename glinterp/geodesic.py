@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from .backends import backend
 from .curve_derivatives import geodesic_jet
 from .motion import FRAMES
 from .errors import GlinterpError
@@ -236,6 +237,8 @@ class GeodesicCurve(SE3Curve):
         if frame not in FRAMES:
             raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
         t = np.asarray(t, dtype=np.float64).reshape(-1)
+        if backend() == "numba":
+            return self._rates_compiled(t, order, frame, inverse)
         k = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._angles) - 1)
         h = (self._times[k + 1] - self._times[k])[:, None]
         w = self._omegas[k] / h
@@ -256,4 +259,14 @@ class GeodesicCurve(SE3Curve):
         if order == 2:
             out[1][:, :3] = 0.0
             out[1][:, 3:] = -np.cross(w, np.cross(w, q)) + 2.0 * np.cross(w, u)
+        return out
+
+    def _rates_compiled(self, t, order, frame, inverse):
+        """:meth:`rates` by the compiled kernel (glinterp/rate_kernels.py), the same formulas."""
+        from . import rate_kernels
+        out = [np.empty((t.size, 6)) for _ in range(order)]
+        rate_kernels.geodesic_rates(np.ascontiguousarray(t), np.ascontiguousarray(self._times, dtype=np.float64),
+                                    self._pieces_table, np.ascontiguousarray(self._angles),
+                                    np.ascontiguousarray(self._omegas), order, frame == "world", bool(inverse),
+                                    out[0], out[-1])
         return out

@@ -10,7 +10,8 @@ from numpy.typing import ArrayLike, DTypeLike
 
 from ._checks import as_count, as_flag, as_float_array, as_metric, as_point3, as_scalar, as_times
 from .constant import ConstantCurve
-from .curve_derivatives import projected_jet
+from .backends import backend
+from .curve_derivatives import RATE_CHUNK, jet_rates, projected_jet
 from .errors import GlinterpError, ProjectionWarning
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
@@ -18,7 +19,7 @@ from .lie import inverse
 from .min_acceleration import MinAccelerationCurve
 from .motion import COST_KINDS, FRAMES, Cost, angular_jet, inverse_jet
 from .motion import cost as motion_cost
-from .parallel import as_workers, write_parallel
+from .parallel import as_workers, rates_parallel, write_parallel
 from .projection import project_se3
 from .sampling import CHUNK, SE3Curve
 from .singular_set import (ROTATION_ENTRIES, SINGULAR_RATIO, SingularInterval, bezier_lipschitz,
@@ -35,9 +36,6 @@ MIN_KEYS = {"natural": 2, "cardinal": 4, "bezier": 2, "geodesic": 2, "min_accele
 
 #: The methods that project an ambient curve onto SE(3) (they use ``W``).
 PROJECTED_METHODS = ("natural", "cardinal", "bezier")
-
-# Samples per pass of the generic derivative path ((n, 4, 4) jets).
-_RATE_CHUNK = 1 << 15
 
 #: How many keys each method needs for a closed loop (``closed=True``). With
 #: two keys every closed method would only go back and forth between them
@@ -757,8 +755,8 @@ class Interpolator:
             field (9)). The linear part is the same in both; the angular
             accelerations of the two frames have equal norms.
         workers : int
-            Threads evaluating the poses (-1: all cores); the result is the
-            same whatever the number. (The derivatives run on one thread.)
+            Threads evaluating the poses or their derivatives (-1: all cores);
+            the result is the same, bit for bit, whatever the number.
 
         Returns
         -------
@@ -798,7 +796,7 @@ class Interpolator:
             out = np.empty((t_flat.size, 4, 4))
             write_parallel(curve, np.ascontiguousarray(t_flat, dtype=np.float64), out, workers)
             return out.reshape(t_array.shape + (4, 4))
-        return _curve_rates(curve, t_flat, order, frame).reshape(t_array.shape + (6,))
+        return _curve_rates(curve, t_flat, order, frame, workers).reshape(t_array.shape + (6,))
 
     def sample(self, n: int, *, order: int = 0, frame: str = "world", workers: int = 1) -> np.ndarray:
         """``n`` transforms (or their derivatives) at ``t = linspace(t_start, t_end, n)``.
@@ -813,8 +811,8 @@ class Interpolator:
         frame : {"world", "body"}
             As for :meth:`__call__`.
         workers : int
-            Threads evaluating the poses (-1: all cores); the result is the
-            same whatever the number. (The derivatives run on one thread.)
+            Threads evaluating the poses or their derivatives (-1: all cores);
+            the result is the same, bit for bit, whatever the number.
 
         Returns
         -------
@@ -842,7 +840,7 @@ class Interpolator:
         workers = as_workers(workers)
         curve = self._build()
         if order:
-            return _curve_rates(curve, np.linspace(*curve.domain, n), order, frame)
+            return _curve_rates(curve, np.linspace(*curve.domain, n), order, frame, workers)
         out = np.zeros((n, 4, 4))
         write_parallel(curve, np.linspace(*curve.domain, n), out, workers, zeroed=True)
         return out
@@ -1305,7 +1303,7 @@ class _ProjectedCurve(SE3Curve):
         """``[[omega, v], ...]`` (n, 6): the splines' fused fast path, else the generic jets."""
         if hasattr(self._ambient, "rates"):
             return self._ambient.rates(t, order, self._W, frame=frame, inverse=inverse)
-        return _generic_rates(self.derivatives, t, order, frame, inverse)
+        return jet_rates(self.derivatives, t, order, frame, inverse)
 
     def singular_intervals(self, knots):
         """The certified scan of the ambient rotation block (:func:`singular_intervals`)."""
@@ -1343,7 +1341,7 @@ class _InverseCurve(SE3Curve):
         """The inverse motion's rates: the inner fast path with ``inverse``, or the generic jets."""
         if hasattr(self._curve, "rates"):
             return self._curve.rates(t, order, frame=frame, inverse=True)
-        return _generic_rates(self._curve.derivatives, t, order, frame, True)
+        return jet_rates(self._curve.derivatives, t, order, frame, True)
 
     def singular_intervals(self, knots):
         """The inner curve's (the inverted keys' ambient curve is what is projected)."""
@@ -1376,26 +1374,18 @@ def _frame(frame):
     return frame
 
 
-def _generic_rates(derivatives, t, order, frame, inverse):
-    """``[[omega, v], ...]`` from a curve's ``derivatives`` jets, in passes of _RATE_CHUNK samples."""
-    out = [np.empty((t.size, 6)) for _ in range(order)]
-    for start in range(0, t.size, _RATE_CHUNK):
-        stop = min(start + _RATE_CHUNK, t.size)
-        jet = derivatives(t[start:stop], order)
-        if inverse:
-            jet = inverse_jet(jet)
-        for target, rates in zip(out, angular_jet(jet, frame=frame)):
-            target[start:stop] = rates
-    return out
-
-
-def _curve_rates(curve, t, order, frame):
-    """Rates of order ``order`` (n, 6) of any curve the Interpolator builds."""
+def _curve_rates(curve, t, order, frame, workers=1):
+    """Rates of order ``order`` (n, 6) of any curve the Interpolator builds, on ``workers`` threads."""
     if hasattr(curve, "rates"):
-        rates = curve.rates(t, order, frame=frame)
+        def rates(x):
+            return curve.rates(x, order, frame=frame)
     else:
-        rates = _generic_rates(curve.derivatives, t, order, frame, False)
-    rates = rates[order - 1]
+        def rates(x):
+            return jet_rates(curve.derivatives, x, order, frame, False)
+    # The compiled kernels compute each sample alone; the numpy path per chunk of
+    # RATE_CHUNK (glinterp/parallel.py: pieces then start on chunk boundaries).
+    chunk = None if backend() == "numba" else RATE_CHUNK
+    rates = rates_parallel(rates, np.ascontiguousarray(t, dtype=np.float64), workers, chunk=chunk)[order - 1]
     if not np.isfinite(rates).all():
         where = float(t[np.flatnonzero(~np.isfinite(rates).all(axis=1))[0]])
         raise GlinterpError(f"the derivative at t = {where!r} is not finite: the curve passes "
@@ -1474,6 +1464,16 @@ class _UnitTimeCurve(SE3Curve):
         """The inner curve's jet at the unit times, derivative ``k`` divided by ``span^k``."""
         jet = self._curve.derivatives(self._unit(t), order)
         return [M if k == 0 else M * self._span ** -k for k, M in enumerate(jet)]
+
+    def rates(self, t, order, *, frame, inverse=False):
+        """``[[omega, v], ...]``: the inner curve's compiled rates at the unit times, order ``k``
+        divided by ``span^k`` (numba); the rates of :meth:`derivatives` (numpy)."""
+        if backend() != "numba":
+            return jet_rates(self.derivatives, t, order, frame, inverse)
+        rates = self._curve.rates(self._unit(t), order, frame=frame, inverse=inverse)
+        for k, values in enumerate(rates, start=1):
+            values *= self._span ** -k
+        return rates
 
 
 def _within_bound(values):

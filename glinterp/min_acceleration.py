@@ -75,6 +75,8 @@ import warnings
 import numpy as np
 
 from ._checks import as_float_array, as_scalar
+from .backends import backend
+from .curve_derivatives import check_rate_arguments, jet_rates
 from .errors import GlinterpError, ProjectionWarning
 from .lie import so3_exp, so3_log
 from .projection import project_so3
@@ -114,6 +116,9 @@ _C_SERIES = [1 / 6, -1 / 120, 1 / 5040, -1 / 362880, 1 / 39916800, -1 / 62270208
 _DB_SERIES = [k * c for k, c in enumerate(_B_SERIES)][1:]
 _DC_SERIES = [k * c for k, c in enumerate(_C_SERIES)][1:]
 _D_SERIES = [1 / 12, 1 / 720, 1 / 30240, 1 / 1209600, 1 / 47900160]
+# b, c, db/ds, dc/ds zero-padded to one length, for the compiled rates (glinterp/rate_kernels.py).
+_SERIES = np.array([series + [0.0] * (len(_B_SERIES) - len(series))
+                    for series in (_B_SERIES, _C_SERIES, _DB_SERIES, _DC_SERIES)])
 
 
 class MinAccelerationCurve:
@@ -224,6 +229,7 @@ class MinAccelerationCurve:
         # The same table for the compiled kernel (glinterp/kernels.py): (P, 36, 1).
         self._kernel = (KERNEL_ROTATION_VECTOR, np.ascontiguousarray(self.breaks, dtype=np.float64),
                         np.ascontiguousarray(self._table.T[:, :, None]), np.zeros(1))
+        self._rate_table = np.ascontiguousarray(self._table.T)        # (P, 36), for the rates kernel
 
     # ------------------------------------------------------------------
     # Build
@@ -408,6 +414,43 @@ class MinAccelerationCurve:
             ddM[:, :3, 3] = _horner(pc[:, 2:] * np.array([2.0, 6.0])[None, :, None], dt).T
             result.append(ddM)
         return result
+
+    def rates(self, t, order, *, frame="world", inverse=False):
+        """Angular and linear velocity (and acceleration) at ``t``, analytic.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+        order : {1, 2}
+        frame : {"world", "body"}
+        inverse : bool
+            The rates of the inverse poses (``interpolate_inverse``).
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 6)
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``: under
+            the ``"numba"`` backend the compiled kernel
+            (glinterp/rate_kernels.py: body ``omega = J_r(r) r'``, ``d omega/dt
+            = J_r(r) r'' + (dJ_r/dt) r'`` per sample), otherwise
+            :func:`glinterp.curve_derivatives.jet_rates` of :meth:`derivatives`.
+
+        Raises
+        ------
+        GlinterpError
+            A bad ``order`` or ``frame``.
+        """
+        check_rate_arguments(order, frame, inverse)
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        if backend() != "numba":
+            return jet_rates(self.derivatives, t, order, frame, bool(inverse))
+        from . import rate_kernels
+        if self.period is not None:          # as _lookup
+            t = self.domain[0] + np.mod(t - self.domain[0], self.period - self.domain[0])
+        out = [np.empty((t.size, 6)) for _ in range(order)]
+        rate_kernels.rotation_vector_rates(np.ascontiguousarray(t), self._kernel[1], self._rate_table, _SERIES,
+                                           _TAYLOR_S, order, frame == "world", bool(inverse), out[0], out[-1])
+        return out
 
 
 # --------------------------------------------------------------------------

@@ -163,3 +163,63 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
     pool = _pool(pieces)
     for future in [pool.submit(piece, p) for p in range(pieces)]:
         future.result()
+
+
+def rates_parallel(rates, t: np.ndarray, workers: int, *, chunk: int | None) -> list:
+    """``rates(t)`` (a list of (n, 6) arrays), cut into pieces computed on ``workers`` threads.
+
+    Parameters
+    ----------
+    rates : callable
+        ``rates(t_piece) -> [array (m, 6), ...]``, a curve's derivative path.
+    t : ndarray, shape (n,), float64
+    workers : int
+        Validated thread count (:func:`as_workers`).
+    chunk : int or None
+        ``None``: ``rates`` computes every sample alone (the compiled kernels),
+        so any cut gives the same bits. Otherwise ``rates`` works per chunk
+        of ``chunk`` samples (the numpy path): the pieces start on multiples
+        of ``chunk``, and an unsorted ``t`` longer than one chunk is sorted
+        once (whatever ``workers``, so that every chunk holds the same
+        samples) and the rates scattered back.
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 6)
+        Identical, bit for bit, whatever ``workers``.
+
+    Raises
+    ------
+    GlinterpError
+        Whatever ``rates`` raises (the first piece's error).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.geodesic import GeodesicCurve
+    >>> from glinterp import rotation
+    >>> curve = GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
+    >>> t = np.linspace(0.0, 1.0, 20000)
+    >>> one = rates_parallel(lambda x: curve.rates(x, 1), t, 1, chunk=None)
+    >>> two = rates_parallel(lambda x: curve.rates(x, 1), t, 2, chunk=None)
+    >>> bool(np.array_equal(one[0], two[0]))
+    True
+    """
+    n = t.size
+    if chunk is not None and n > chunk and not np.all(t[1:] >= t[:-1]):
+        order = np.argsort(t, kind="stable")
+        sorted_rates = rates_parallel(rates, t[order], workers, chunk=chunk)
+        out = [np.empty_like(values) for values in sorted_rates]
+        for target, values in zip(out, sorted_rates):
+            target[order] = values
+        return out
+    step = 1 if chunk is None else chunk
+    steps = -(-n // step)
+    pieces = min(workers, max(n // _MIN_PER_WORKER, 1), steps)
+    if pieces <= 1:
+        return rates(t)
+    bounds = [min(n, step * (steps * p // pieces)) for p in range(pieces + 1)]
+    pool = _pool(pieces)
+    futures = [pool.submit(rates, t[bounds[p]:bounds[p + 1]]) for p in range(pieces)]
+    results = [future.result() for future in futures]
+    return [np.concatenate(parts) for parts in zip(*results)]

@@ -14,7 +14,7 @@ sample, like scipy's ``PPoly``.
 
 import numpy as np
 
-from .curve_derivatives import bezier_jet, ppoly_jet, ppoly_rate_table, ppoly_rates
+from .curve_derivatives import bezier_jet, bezier_rate_table, bezier_rates, ppoly_jet, ppoly_rate_table, ppoly_rates
 from .piecewise import Piecewise, cubic_basis
 from .projection import project_se3
 from .sampling import KERNEL_BEZIER, KERNEL_CUBIC, PoseWriter, ambient_rows
@@ -538,6 +538,50 @@ class BezierCurve:
         [[[2.0]], [[2.0]]]
         """
         return bezier_jet(self._values, *self.domain, t, order)
+
+    def rates(self, t: np.ndarray, order: int, W: np.ndarray, *, frame: str = "world",
+              inverse: bool = False) -> list:
+        """Velocities (and accelerations) of the curve projected onto SE(3) under ``W``.
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Clamped to ``domain``, as the curve itself.
+        order : {1, 2}
+        W : ndarray, shape (3, 3)
+            The projection metric (validated by the caller).
+        frame : {"world", "body"}
+        inverse : bool
+            The rates of the inverse poses (``interpolate_inverse``).
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 6)
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``
+            (:func:`glinterp.curve_derivatives.bezier_rates`: the compiled
+            kernel under the ``"numba"`` backend, the projected jets of
+            :meth:`derivatives` otherwise). The kernel's table for ``W`` is
+            built on the first call and kept.
+
+        Raises
+        ------
+        GlinterpError
+            A bad ``order`` or ``frame``; a sample on the projection's singular set.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> values = np.tile(np.eye(4)[:3].ravel(), (2, 1)); values[1, 3] = 2.0   # move 2 along x
+        >>> curve = BezierCurve(np.array([0.0, 1.0]), values)
+        >>> curve.rates(np.array([0.5]), 1, np.eye(3))[0].tolist()
+        [[0.0, 0.0, 0.0, 2.0, 0.0, 0.0]]
+        """
+        key = np.asarray(W, dtype=np.float64).tobytes()
+        cached = getattr(self, "_rate_table", None)
+        if cached is None or cached[0] != key:
+            cached = self._rate_table = (key, bezier_rate_table(self._values, *self.domain, W))
+        return bezier_rates(self._values, *self.domain, W, t, order, frame=frame, inverse=inverse,
+                            table=cached[1])
 
 
 def _exact_projection(curve, W):

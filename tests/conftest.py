@@ -166,6 +166,7 @@ BACKEND_MODULES = {
     "test_sampling_matches_scipy", "test_fast_projection", "test_projection", "test_interpolator",
     "test_methods", "test_properties", "test_paper_example", "test_bad_input", "test_gl_dropin",
     "test_motion", "test_min_acceleration", "test_public_motion", "test_closed_loops", "test_single_key",
+    "test_rate_kernels",
 }
 NUMPY_ONLY_MODULES = {"test_pinned_results"}
 
