@@ -405,15 +405,15 @@ def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int
 
 
 def _rates_compiled(breaks, table, t, order, frame, inverse):
-    """The compiled kernel (glinterp/kernels.py); the samples its Newton iteration does
+    """The compiled kernel (glinterp/rate_kernels.py); the samples its Newton iteration does
     not accept, and the error of a sample on the singular set, come from the numpy path."""
-    from . import kernels
+    from . import rate_kernels
     flat = np.ascontiguousarray(t.reshape(-1))
     out = [np.empty((flat.size, 6)) for _ in range(order)]
     rejected = np.zeros(flat.size, dtype=bool)
-    singular = kernels.cubic_rates(flat, np.ascontiguousarray(breaks, dtype=np.float64),
-                                   np.ascontiguousarray(table), order, frame == "world", bool(inverse),
-                                   out[0], out[-1], rejected)
+    singular = rate_kernels.cubic_rates(flat, np.ascontiguousarray(breaks, dtype=np.float64),
+                                        np.ascontiguousarray(table), order, frame == "world", bool(inverse),
+                                        out[0], out[-1], rejected)
     if singular >= 0:
         return _rates_numpy(breaks, table, t, order, frame, inverse)     # raises its error
     _recompute(out, rejected, lambda bad: _rates_numpy(breaks, table, flat[bad], order, frame, inverse))

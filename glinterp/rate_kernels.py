@@ -31,7 +31,7 @@ Each kernel follows a numpy path, which stays the reference and the fallback:
   Taylor series in ``s = |r|^2`` below ``s_small`` where the closed forms
   cancel.
 
-All three write through :func:`_store`: from the pose ``(R, p)``, ``p'``,
+All three write through :func:`_rate_rows`: from the pose ``(R, p)``, ``p'``,
 ``p''``, the body rate ``w`` and its derivative ``alpha``, the world rates
 ``R w``, ``R alpha`` or the body ones, and for the inverse poses
 ``[[R^T, -R^T p], [0, 1]]`` (``interpolate_inverse``): world ``-w``, body
@@ -50,7 +50,7 @@ except ImportError:        # importable (and its doctests run) without the extra
 
 from .kernels import BLOCK, polar_block
 
-__all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
+__all__ = ["cubic_rates", "bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 
 # Below this determinant (relative to scale^3) tr(S) I - S is singular to working
 # precision: the numpy path's test (glinterp/polar_derivatives.py, _skew_solver).
@@ -73,66 +73,127 @@ def _segment(breaks, value, hint):
     return min(max(lo - 1, 0), last)
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _tmul3(X, Y, out):
-    """``out = X^T Y`` for row-major 3x3 (9,) arrays."""
-    for i in range(3):
-        for j in range(3):
-            out[3 * i + j] = X[i] * Y[j] + X[3 + i] * Y[3 + j] + X[6 + i] * Y[6 + j]
+# The per-sample helpers take and return tuples of floats (values, not arrays): numba
+# keeps them in registers, with no reference counting per call.
 
-
-@njit(cache=True, nogil=True, inline="always")
-def _times(R, x0, x1, x2, transpose):
-    """``R x`` (``R^T x`` when ``transpose``) for row-major R (9,), as a tuple."""
-    if transpose:
-        return (R[0] * x0 + R[3] * x1 + R[6] * x2, R[1] * x0 + R[4] * x1 + R[7] * x2,
-                R[2] * x0 + R[5] * x1 + R[8] * x2)
-    return (R[0] * x0 + R[1] * x1 + R[2] * x2, R[3] * x0 + R[4] * x1 + R[5] * x2,
-            R[6] * x0 + R[7] * x1 + R[8] * x2)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _crossed(a0, a1, a2, b0, b1, b2):
-    """``a x b`` as a tuple."""
-    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _cross(a, b, out):
-    out[0], out[1], out[2] = _crossed(a[0], a[1], a[2], b[0], b[1], b[2])
+@njit(cache=True, nogil=True)
+def _tmul(X, Y):
+    """``X^T Y`` for row-major 3x3 9-tuples."""
+    return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
+            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8], X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6],
+            X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7], X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
+            X[2] * Y[0] + X[5] * Y[3] + X[8] * Y[6], X[2] * Y[1] + X[5] * Y[4] + X[8] * Y[7],
+            X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
 
 
 @njit(cache=True, nogil=True)
-def _store(R, p, w, alpha, order, world, inverse, out1, out2, i):
-    """Row ``i`` of ``out1`` (and ``out2`` for order 2) from the pose and its body rates
-    (see the module notes). ``R`` (9,) row-major; ``p`` (3, 3): rows p, p', p''."""
-    w0, w1, w2 = w[0], w[1], w[2]
-    a0, a1, a2 = alpha[0], alpha[1], alpha[2]
+def _times(R, x, transpose):
+    """``R x`` (``R^T x`` when ``transpose``): R a row-major 9-tuple, x a 3-tuple."""
+    if transpose:
+        return (R[0] * x[0] + R[3] * x[1] + R[6] * x[2], R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
+                R[2] * x[0] + R[5] * x[1] + R[8] * x[2])
+    return (R[0] * x[0] + R[1] * x[1] + R[2] * x[2], R[3] * x[0] + R[4] * x[1] + R[5] * x[2],
+            R[6] * x[0] + R[7] * x[1] + R[8] * x[2])
+
+
+@njit(cache=True, nogil=True)
+def _cross(a, b):
+    """``a x b`` of 3-tuples."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True, nogil=True)
+def _rate_rows(R, p, dp, ddp, w, alpha, world, inverse):
+    """``([omega, v], [omega', p''])`` (two 6-tuples) from the pose ``(R, p)``, ``p'``, ``p''``
+    and the body rate ``w`` and its derivative ``alpha`` (see the module notes)."""
     if not inverse:
-        x = _times(R, w0, w1, w2, False) if world else (w0, w1, w2)
-        out1[i, 0], out1[i, 1], out1[i, 2] = x[0], x[1], x[2]
-        out1[i, 3], out1[i, 4], out1[i, 5] = p[1, 0], p[1, 1], p[1, 2]
-        if order == 2:
-            x = _times(R, a0, a1, a2, False) if world else (a0, a1, a2)
-            out2[i, 0], out2[i, 1], out2[i, 2] = x[0], x[1], x[2]
-            out2[i, 3], out2[i, 4], out2[i, 5] = p[2, 0], p[2, 1], p[2, 2]
-        return
-    q = _times(R, p[0, 0], p[0, 1], p[0, 2], True)          # R^T p
-    u = _times(R, p[1, 0], p[1, 1], p[1, 2], True)          # R^T p'
-    wq = _crossed(w0, w1, w2, q[0], q[1], q[2])
-    x = (w0, w1, w2) if world else _times(R, w0, w1, w2, False)
-    for a in range(3):
-        out1[i, a] = -x[a]
-        out1[i, 3 + a] = wq[a] - u[a]
+        x = _times(R, w, False) if world else w
+        y = _times(R, alpha, False) if world else alpha
+        return ((x[0], x[1], x[2], dp[0], dp[1], dp[2]), (y[0], y[1], y[2], ddp[0], ddp[1], ddp[2]))
+    q = _times(R, p, True)                  # R^T p
+    u = _times(R, dp, True)                 # R^T p'
+    z = _times(R, ddp, True)                # R^T p''
+    wq = _cross(w, q)
+    x = w if world else _times(R, w, False)
+    y = alpha if world else _times(R, alpha, False)
+    aq = _cross(alpha, q)
+    wwq = _cross(w, wq)
+    wu = _cross(w, u)
+    return ((-x[0], -x[1], -x[2], wq[0] - u[0], wq[1] - u[1], wq[2] - u[2]),
+            (-y[0], -y[1], -y[2], aq[0] - wwq[0] + 2.0 * wu[0] - z[0], aq[1] - wwq[1] + 2.0 * wu[1] - z[1],
+             aq[2] - wwq[2] + 2.0 * wu[2] - z[2]))
+
+
+@njit(cache=True, nogil=True)
+def _skew_solve(adjugate, det, T):
+    """``(tr(S) I - S)^{-1} vee(T - T^T)`` by the adjugate (a 6-tuple: 00, 11, 22, 01, 02, 12)."""
+    x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
+    a0, a1, a2, a3, a4, a5 = adjugate
+    return ((a0 * x + a3 * y + a4 * z) / det, (a3 * x + a1 * y + a5 * z) / det,
+            (a4 * x + a5 * y + a2 * z) / det)
+
+
+@njit(cache=True, nogil=True)
+def _projection_rates(Q, B0, B1, B2, order):
+    """``(ok, w, alpha)``: the body rate ``w = w_1`` and ``alpha = 2 w_2`` of the projection
+    (polar factor ``Q``) of the ambient jet ``B0, B1, B2`` (9-tuples; ``alpha`` 0 for order
+    1); ``ok`` False where ``tr(S) I - S`` is singular."""
+    T = _tmul(Q, B0)
+    S = (T[0], 0.5 * (T[1] + T[3]), 0.5 * (T[2] + T[6]), 0.5 * (T[3] + T[1]), T[4], 0.5 * (T[5] + T[7]),
+         0.5 * (T[6] + T[2]), 0.5 * (T[7] + T[5]), T[8])
+    trace = S[0] + S[4] + S[8]
+    ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
+    md, me, mf = -S[1], -S[2], -S[5]
+    adjugate = (mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md,
+                me * mf - mc * md, md * mf - mb * me, md * me - ma * mf)
+    det = ma * adjugate[0] + md * adjugate[3] + me * adjugate[4]
+    scale = max(abs(ma), abs(mb), abs(mc))
+    zero = (0.0, 0.0, 0.0)
+    if not det > _SINGULAR * scale ** 3:
+        return False, zero, zero
+    C1 = _tmul(Q, B1)
+    w = _skew_solve(adjugate, det, C1)
+    if order < 2:
+        return True, w, zero
+    C2 = _tmul(Q, B2)
+    P1 = (0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+    PC = _tmul(P1, C1)
+    N = _tmul(P1, P1)
+    # R_2 = C_2 / 2 + P_1^T C_1 - N S / 2 (C_2 = Q^T B''), N = P_1^T P_1
+    R2 = (0.5 * C2[0] + PC[0] - 0.5 * (N[0] * S[0] + N[1] * S[3] + N[2] * S[6]),
+          0.5 * C2[1] + PC[1] - 0.5 * (N[0] * S[1] + N[1] * S[4] + N[2] * S[7]),
+          0.5 * C2[2] + PC[2] - 0.5 * (N[0] * S[2] + N[1] * S[5] + N[2] * S[8]),
+          0.5 * C2[3] + PC[3] - 0.5 * (N[3] * S[0] + N[4] * S[3] + N[5] * S[6]),
+          0.5 * C2[4] + PC[4] - 0.5 * (N[3] * S[1] + N[4] * S[4] + N[5] * S[7]),
+          0.5 * C2[5] + PC[5] - 0.5 * (N[3] * S[2] + N[4] * S[5] + N[5] * S[8]),
+          0.5 * C2[6] + PC[6] - 0.5 * (N[6] * S[0] + N[7] * S[3] + N[8] * S[6]),
+          0.5 * C2[7] + PC[7] - 0.5 * (N[6] * S[1] + N[7] * S[4] + N[8] * S[7]),
+          0.5 * C2[8] + PC[8] - 0.5 * (N[6] * S[2] + N[7] * S[5] + N[8] * S[8]))
+    w2 = _skew_solve(adjugate, det, R2)
+    return True, w, (2.0 * w2[0], 2.0 * w2[1], 2.0 * w2[2])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
+    """Rows ``i`` of ``out1`` (``out2``) of the projected curve with polar factor ``Q`` and ambient
+    jet ``rows`` (3, 12); False on the projection's singular set."""
+    B0 = (rows[0, 0], rows[0, 1], rows[0, 2], rows[0, 3], rows[0, 4], rows[0, 5], rows[0, 6], rows[0, 7],
+          rows[0, 8])
+    B1 = (rows[1, 0], rows[1, 1], rows[1, 2], rows[1, 3], rows[1, 4], rows[1, 5], rows[1, 6], rows[1, 7],
+          rows[1, 8])
+    B2 = (rows[2, 0], rows[2, 1], rows[2, 2], rows[2, 3], rows[2, 4], rows[2, 5], rows[2, 6], rows[2, 7],
+          rows[2, 8])
+    fine, w, alpha = _projection_rates(Q, B0, B1, B2, order)
+    if not fine:
+        return False
+    first, second = _rate_rows(Q, (rows[0, 9], rows[0, 10], rows[0, 11]), (rows[1, 9], rows[1, 10], rows[1, 11]),
+                               (rows[2, 9], rows[2, 10], rows[2, 11]), w, alpha, world, inverse)
+    for a in range(6):
+        out1[i, a] = first[a]
     if order == 2:
-        x = (a0, a1, a2) if world else _times(R, a0, a1, a2, False)
-        aq = _crossed(a0, a1, a2, q[0], q[1], q[2])
-        wwq = _crossed(w0, w1, w2, wq[0], wq[1], wq[2])
-        wu = _crossed(w0, w1, w2, u[0], u[1], u[2])
-        z = _times(R, p[2, 0], p[2, 1], p[2, 2], True)      # R^T p''
-        for a in range(3):
-            out2[i, a] = -x[a]
-            out2[i, 3 + a] = aq[a] - wwq[a] + 2.0 * wu[a] - z[a]
+        for a in range(6):
+            out2[i, a] = second[a]
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -162,65 +223,6 @@ def _bernstein(s, degree, factors, d, logarithmic, w):
         power *= r
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _ambient_jet(value, breaks, table, degrees, factors, logarithmic, order, weights, J, j):
-    """Column ``j`` of ``J`` (3, 12, BLOCK): the 12 ambient rows of the Bezier curve and their
-    first ``order`` derivatives at ``value``."""
-    s = min(max((value - breaks[0]) / (breaks[1] - breaks[0]), 0.0), 1.0)
-    for d in range(order + 1):
-        degree = degrees[d]
-        _bernstein(s, degree, factors, d, logarithmic[d], weights)
-        for e in range(12):
-            total = 0.0
-            for c in range(degree + 1):
-                total += table[d, e, c] * weights[c]
-            J[d, e, j] = total
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _projection_rates(Q, B0, B1, B2, order, S, T, C1, C2, N, P1, w, alpha):
-    """Body rate ``w = w_1`` and ``alpha = 2 w_2`` of the projection (polar factor ``Q``) of
-    the ambient jet ``B0, B1, B2`` (9,) each; False where ``tr(S) I - S`` is singular."""
-    _tmul3(Q, B0, T)
-    for a in range(3):
-        for b in range(3):
-            S[3 * a + b] = 0.5 * (T[3 * a + b] + T[3 * b + a])
-    trace = S[0] + S[4] + S[8]
-    ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
-    md, me, mf = -S[1], -S[2], -S[5]
-    adj0, adj1, adj2 = mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md
-    adj3, adj4, adj5 = me * mf - mc * md, md * mf - mb * me, md * me - ma * mf
-    det = ma * adj0 + md * adj3 + me * adj4
-    scale = max(abs(ma), abs(mb), abs(mc))
-    if not det > _SINGULAR * scale ** 3:
-        return False
-    _tmul3(Q, B1, C1)
-    for level in range(1, order + 1):
-        if level == 1:
-            for e in range(9):
-                T[e] = C1[e]
-        else:
-            _tmul3(Q, B2, C2)
-            _tmul3(P1, C1, T)                   # R_2 = C_2 + P_1^T C_1 - N S / 2, N = P_1^T P_1
-            _tmul3(P1, P1, N)
-            for a in range(3):
-                for b in range(3):
-                    T[3 * a + b] += 0.5 * C2[3 * a + b] - 0.5 * (
-                        N[3 * a] * S[b] + N[3 * a + 1] * S[3 + b] + N[3 * a + 2] * S[6 + b])
-        x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]        # vee(R - R^T)
-        wx = (adj0 * x + adj3 * y + adj4 * z) / det
-        wy = (adj3 * x + adj1 * y + adj5 * z) / det
-        wz = (adj4 * x + adj5 * y + adj2 * z) / det
-        if level == 1:
-            w[0], w[1], w[2] = wx, wy, wz
-            P1[0], P1[1], P1[2] = 0.0, -wz, wy
-            P1[3], P1[4], P1[5] = wz, 0.0, -wx
-            P1[6], P1[7], P1[8] = -wy, wx, 0.0
-        else:
-            alpha[0], alpha[1], alpha[2] = 2.0 * wx, 2.0 * wy, 2.0 * wz
-    return True
-
-
 @njit(cache=True, nogil=True)
 def bezier_rates(t, breaks, table, degrees, factors, logarithmic, order, world, inverse, out1, out2,
                  rejected):
@@ -237,39 +239,87 @@ def bezier_rates(t, breaks, table, degrees, factors, logarithmic, order, world, 
     """
     X = np.empty((9, BLOCK))
     ok = np.ones(BLOCK, dtype=np.bool_)
-    J = np.zeros((3, 12, BLOCK))
     weights = np.empty(table.shape[2])
-    Q, B0, B1, B2 = np.empty(9), np.empty(9), np.empty(9), np.zeros(9)
-    S, T, C1, C2, N, P1 = np.empty(9), np.empty(9), np.empty(9), np.empty(9), np.empty(9), np.empty(9)
-    p = np.zeros((3, 3))
-    w = np.zeros(3)
-    alpha = np.zeros(3)
+    rows = np.zeros((3, 12))
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
         for j in range(m):
-            _ambient_jet(t[start + j], breaks, table, degrees, factors, logarithmic, order, weights, J, j)
+            s = min(max((t[start + j] - breaks[0]) / (breaks[1] - breaks[0]), 0.0), 1.0)
+            _bernstein(s, degrees[0], factors, 0, logarithmic[0], weights)
             for e in range(9):
-                X[e, j] = J[0, e, j]
+                total = 0.0
+                for c in range(degrees[0] + 1):
+                    total += table[0, e, c] * weights[c]
+                X[e, j] = total
         polar_block(X, ok, m)
         for j in range(m):
             i = start + j
             rejected[i] = not ok[j]
             if not ok[j]:
                 continue
-            for e in range(9):
-                Q[e] = X[e, j]
-            for e in range(9):
-                B0[e] = J[0, e, j]
-                B1[e] = J[1, e, j]
-            if order == 2:
-                for e in range(9):
-                    B2[e] = J[2, e, j]
-            for d in range(order + 1):
-                for a in range(3):
-                    p[d, a] = J[d, 9 + a, j]
-            if not _projection_rates(Q, B0, B1, B2, order, S, T, C1, C2, N, P1, w, alpha):
+            s = min(max((t[i] - breaks[0]) / (breaks[1] - breaks[0]), 0.0), 1.0)
+            # The weights of the highest derivative's degree, then each lower order's by raising
+            # the degree (w_j <- (1 - s) w_j + s w_(j-1)), as de Casteljau's algorithm does.
+            degree = degrees[order]
+            _bernstein(s, degree, factors, order, logarithmic[order], weights)
+            for d in range(order, -1, -1):
+                if logarithmic[d]:
+                    degree = degrees[d]
+                    _bernstein(s, degree, factors, d, True, weights)
+                while degree < degrees[d]:
+                    degree += 1
+                    weights[degree] = s * weights[degree - 1]
+                    for c in range(degree - 1, 0, -1):
+                        weights[c] = (1.0 - s) * weights[c] + s * weights[c - 1]
+                    weights[0] *= 1.0 - s
+                for e in range(12):
+                    total = 0.0
+                    for c in range(degree + 1):
+                        total += table[d, e, c] * weights[c]
+                    rows[d, e] = total
+            Q = (X[0, j], X[1, j], X[2, j], X[3, j], X[4, j], X[5, j], X[6, j], X[7, j], X[8, j])
+            if not _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
                 return i
-            _store(Q, p, w, alpha, order, world, inverse, out1, out2, i)
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
+    """Rates of a projected piecewise cubic (``glinterp.curve_derivatives.ppoly_rates``).
+
+    ``table`` (S, 12, 4) (``ppoly_rate_table``): rows 0..8 the rotation block
+    times ``W``, 9..11 the translation, columns the coefficients of ``dt^3 ..
+    1``. Otherwise as :func:`bezier_rates`.
+    """
+    X = np.empty((9, BLOCK))
+    ok = np.ones(BLOCK, dtype=np.bool_)
+    segments = np.zeros(BLOCK, dtype=np.int64)
+    rows = np.empty((3, 12))
+    k = 0
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
+        for j in range(m):
+            k = _segment(breaks, t[start + j], k)
+            segments[j] = k
+            dt = t[start + j] - breaks[k]
+            for e in range(9):
+                X[e, j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt + table[k, e, 3]
+        polar_block(X, ok, m)
+        for j in range(m):
+            i = start + j
+            rejected[i] = not ok[j]
+            if not ok[j]:
+                continue
+            k = segments[j]
+            dt = t[i] - breaks[k]
+            for e in range(12):
+                c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
+                rows[0, e] = ((c0 * dt + c1) * dt + c2) * dt + c3
+                rows[1, e] = (3.0 * c0 * dt + 2.0 * c1) * dt + c2
+                rows[2, e] = 6.0 * c0 * dt + 2.0 * c1
+            Q = (X[0, j], X[1, j], X[2, j], X[3, j], X[4, j], X[5, j], X[6, j], X[7, j], X[8, j])
+            if not _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
+                return i
     return -1
 
 
@@ -281,10 +331,8 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
     entries, on the basis ``[1, sin(u theta), 1 - cos(u theta), u]``;
     ``angles`` (S,) ``theta_k``; ``omegas`` (S, 3) ``log(R_k^T R_{k+1})``.
     """
-    R = np.empty(9)
-    p = np.zeros((3, 3))          # p'' stays 0
-    w = np.empty(3)
-    alpha = np.zeros(3)           # the body rate is constant on a segment
+    rows = np.empty(12)
+    zero = (0.0, 0.0, 0.0)          # p'' and the body acceleration: constant rates per segment
     k = 0
     for i in range(t.size):
         k = _segment(breaks, t[i], k)
@@ -294,17 +342,20 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
         sine = np.sin(phi)
         half = np.sin(0.5 * phi)
         versine = 2.0 * half * half
-        for e in range(9):
-            R[e] = table[k, 3 + e, 0] + table[k, 3 + e, 1] * sine + table[k, 3 + e, 2] * versine \
-                + table[k, 3 + e, 3] * u
-        for a in range(3):
-            p[0, a] = table[k, a, 0] + table[k, a, 1] * sine + table[k, a, 2] * versine + table[k, a, 3] * u
-            p[1, a] = table[k, a, 3] / h
-            w[a] = omegas[k, a] / h
-        _store(R, p, w, alpha, order, world, inverse, out1, out2, i)
+        for e in range(12):
+            rows[e] = table[k, e, 0] + table[k, e, 1] * sine + table[k, e, 2] * versine + table[k, e, 3] * u
+        R = (rows[3], rows[4], rows[5], rows[6], rows[7], rows[8], rows[9], rows[10], rows[11])
+        dp = (table[k, 0, 3] / h, table[k, 1, 3] / h, table[k, 2, 3] / h)
+        w = (omegas[k, 0] / h, omegas[k, 1] / h, omegas[k, 2] / h)
+        first, second = _rate_rows(R, (rows[0], rows[1], rows[2]), dp, zero, w, zero, world, inverse)
+        for a in range(6):
+            out1[i, a] = first[a]
+        if order == 2:
+            for a in range(6):
+                out2[i, a] = second[a]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _series_or(s, s_small, series, row, closed):
     """``series[row]`` (ascending powers of s, Horner) below ``s_small``, else ``closed``."""
     if s >= s_small:
@@ -316,39 +367,22 @@ def _series_or(s, s_small, series, row, closed):
 
 
 @njit(cache=True, nogil=True)
-def _jacobian_coefficients(s, s_small, series, out):
-    """``b, c, db/ds, dc/ds`` of ``J_r`` at ``s = theta^2`` (glinterp/min_acceleration.py)."""
+def _jacobian_coefficients(s, s_small, series):
+    """``(b, c, db/ds, dc/ds)`` of ``J_r`` at ``s = theta^2`` (glinterp/min_acceleration.py)."""
     theta = np.sqrt(s) if s >= s_small else 1.0
     sine = np.sin(theta)
     half = np.sin(theta / 2)
     versine = 2 * half * half
-    out[0] = _series_or(s, s_small, series, 0, versine / theta ** 2)
-    out[1] = _series_or(s, s_small, series, 1, (theta - sine) / theta ** 3)
-    out[2] = _series_or(s, s_small, series, 2, (theta * sine - 2 * versine) / (2 * theta ** 4))
-    out[3] = _series_or(s, s_small, series, 3, (versine * theta - 3 * (theta - sine)) / (2 * theta ** 5))
+    return (_series_or(s, s_small, series, 0, versine / theta ** 2),
+            _series_or(s, s_small, series, 1, (theta - sine) / theta ** 3),
+            _series_or(s, s_small, series, 2, (theta * sine - 2 * versine) / (2 * theta ** 4)),
+            _series_or(s, s_small, series, 3, (versine * theta - 3 * (theta - sine)) / (2 * theta ** 5)))
 
 
 @njit(cache=True, nogil=True)
-def _rotation_vector_jet(table, k, dt, r, dr, ddr, p, R, E):
-    """r, r', r'' (3,), p rows (3, 3) and ``R_k exp(hat(r))`` (9,) of piece ``k`` at ``dt``."""
-    for a in range(3):
-        base = 9 + 5 * a
-        value = table[k, base + 4]
-        first = table[k, base + 4] * 5.0
-        second = table[k, base + 4] * 5.0 * 4.0
-        for q in range(3, -1, -1):
-            value = value * dt + table[k, base + q]
-            first = first * dt + table[k, base + q] * (q + 1.0)
-            if q >= 1:
-                second = second * dt + table[k, base + q] * (q + 1.0) * q
-        r[a] = value * dt
-        dr[a] = first
-        ddr[a] = second
-        base = 24 + 4 * a
-        p[0, a] = ((table[k, base + 3] * dt + table[k, base + 2]) * dt + table[k, base + 1]) * dt \
-            + table[k, base]
-        p[1, a] = (table[k, base + 3] * 3.0 * dt + table[k, base + 2] * 2.0) * dt + table[k, base + 1]
-        p[2, a] = table[k, base + 3] * 6.0 * dt + table[k, base + 2] * 2.0
+def _exp_hat(r):
+    """``exp(hat(r))`` as a row-major 9-tuple: ``(1 - B s) I + B r r^T + A hat(r)``, ``A = sin(theta)
+    / theta``, ``B = (sin(theta / 2) / (theta / 2))^2 / 2`` (no cancellation; exact at 0)."""
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     theta = np.sqrt(s)
     if theta == 0.0:
@@ -357,18 +391,12 @@ def _rotation_vector_jet(table, k, dt, r, dr, ddr, p, R, E):
     else:
         A = np.sin(theta) / theta
         half = np.sin(0.5 * theta) / (0.5 * theta)
-    Bc = 0.5 * half * half
-    diagonal = 1.0 - Bc * s
-    E[0] = diagonal + Bc * r[0] * r[0]
-    E[4] = diagonal + Bc * r[1] * r[1]
-    E[8] = diagonal + Bc * r[2] * r[2]
-    xy, xz, yz = Bc * r[0] * r[1], Bc * r[0] * r[2], Bc * r[1] * r[2]
-    E[1], E[3] = xy - A * r[2], xy + A * r[2]
-    E[2], E[6] = xz + A * r[1], xz - A * r[1]
-    E[5], E[7] = yz - A * r[0], yz + A * r[0]
-    for a in range(3):
-        for b in range(3):
-            R[3 * a + b] = table[k, 3 * a] * E[b] + table[k, 3 * a + 1] * E[3 + b] + table[k, 3 * a + 2] * E[6 + b]
+    B = 0.5 * half * half
+    diagonal = 1.0 - B * s
+    xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
+    return (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
+            xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
+            xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
 
 
 @njit(cache=True, nogil=True)
@@ -381,31 +409,53 @@ def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inver
     in ``s`` of ``b, c, db/ds, dc/ds`` (ascending, zero-padded), used below
     ``s_small``.
     """
-    r, dr, ddr = np.empty(3), np.empty(3), np.empty(3)
-    r_dr, r_r_dr, r_ddr, r_r_ddr, dr_r_dr = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    w, alpha = np.empty(3), np.zeros(3)
-    coefficients = np.empty(4)
-    p = np.empty((3, 3))
-    R = np.empty(9)
-    E = np.empty(9)
+    jet = np.empty((6, 3))            # r, r', r'', p, p', p''
     k = 0
     for i in range(t.size):
         k = _segment(breaks, t[i], k)
-        _rotation_vector_jet(table, k, t[i] - breaks[k], r, dr, ddr, p, R, E)
+        dt = t[i] - breaks[k]
+        for a in range(3):
+            base = 9 + 5 * a            # r = sum_q c_q dt^(q + 1), Horner as the numpy path
+            value = table[k, base + 4]
+            first = table[k, base + 4] * 5.0
+            second = table[k, base + 4] * 5.0 * 4.0
+            for q in range(3, -1, -1):
+                value = value * dt + table[k, base + q]
+                first = first * dt + table[k, base + q] * (q + 1.0)
+                if q >= 1:
+                    second = second * dt + table[k, base + q] * (q + 1.0) * q
+            jet[0, a], jet[1, a], jet[2, a] = value * dt, first, second
+            base = 24 + 4 * a
+            jet[3, a] = ((table[k, base + 3] * dt + table[k, base + 2]) * dt + table[k, base + 1]) * dt \
+                + table[k, base]
+            jet[4, a] = (table[k, base + 3] * 3.0 * dt + table[k, base + 2] * 2.0) * dt + table[k, base + 1]
+            jet[5, a] = table[k, base + 3] * 6.0 * dt + table[k, base + 2] * 2.0
+        r, dr, ddr = (jet[0, 0], jet[0, 1], jet[0, 2]), (jet[1, 0], jet[1, 1], jet[1, 2]), \
+            (jet[2, 0], jet[2, 1], jet[2, 2])
+        E = _exp_hat(r)
+        Rk = (table[k, 0], table[k, 3], table[k, 6], table[k, 1], table[k, 4], table[k, 7], table[k, 2],
+              table[k, 5], table[k, 8])           # R_k^T, so that _tmul gives R_k E
+        R = _tmul(Rk, E)
         s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
         ds = 2 * (r[0] * dr[0] + r[1] * dr[1] + r[2] * dr[2])
-        _jacobian_coefficients(s, s_small, series, coefficients)
-        b, c = coefficients[0], coefficients[1]
-        _cross(r, dr, r_dr)
-        _cross(r, r_dr, r_r_dr)
-        for a in range(3):
-            w[a] = dr[a] - b * r_dr[a] + c * r_r_dr[a]
+        b, c, db, dc = _jacobian_coefficients(s, s_small, series)
+        db, dc = db * ds, dc * ds
+        r_dr = _cross(r, dr)
+        r_r_dr = _cross(r, r_dr)
+        w = (dr[0] - b * r_dr[0] + c * r_r_dr[0], dr[1] - b * r_dr[1] + c * r_r_dr[1],
+             dr[2] - b * r_dr[2] + c * r_r_dr[2])
+        alpha = (0.0, 0.0, 0.0)
         if order == 2:
-            db, dc = coefficients[2] * ds, coefficients[3] * ds
-            _cross(r, ddr, r_ddr)
-            _cross(r, r_ddr, r_r_ddr)
-            _cross(dr, r_dr, dr_r_dr)
-            for a in range(3):
-                alpha[a] = ddr[a] - b * r_ddr[a] + c * r_r_ddr[a] - db * r_dr[a] + dc * r_r_dr[a] \
-                    + c * dr_r_dr[a]
-        _store(R, p, w, alpha, order, world, inverse, out1, out2, i)
+            r_ddr = _cross(r, ddr)
+            r_r_ddr = _cross(r, r_ddr)
+            dr_r_dr = _cross(dr, r_dr)
+            alpha = (ddr[0] - b * r_ddr[0] + c * r_r_ddr[0] - db * r_dr[0] + dc * r_r_dr[0] + c * dr_r_dr[0],
+                     ddr[1] - b * r_ddr[1] + c * r_r_ddr[1] - db * r_dr[1] + dc * r_r_dr[1] + c * dr_r_dr[1],
+                     ddr[2] - b * r_ddr[2] + c * r_r_ddr[2] - db * r_dr[2] + dc * r_r_dr[2] + c * dr_r_dr[2])
+        first, second = _rate_rows(R, (jet[3, 0], jet[3, 1], jet[3, 2]), (jet[4, 0], jet[4, 1], jet[4, 2]),
+                                   (jet[5, 0], jet[5, 1], jet[5, 2]), w, alpha, world, inverse)
+        for a in range(6):
+            out1[i, a] = first[a]
+        if order == 2:
+            for a in range(6):
+                out2[i, a] = second[a]
