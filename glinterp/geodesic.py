@@ -217,7 +217,8 @@ class GeodesicCurve(SE3Curve):
             are 0. For the inverse ``[[R^T, -R^T p], [0, 1]]``: ``omega_world =
             -w``, ``omega_body = -R w``, ``v = w x q - R^T p'`` and ``d2p/dt2 =
             -w x (w x q) + 2 w x (R^T p')`` with ``q = R^T p``; the angular
-            acceleration is 0 again.
+            acceleration is 0 again. Under the ``"numba"`` backend the same
+            formulas run compiled, one pass per sample (glinterp/rate_kernels.py).
 
         Raises
         ------

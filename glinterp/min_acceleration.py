@@ -437,8 +437,21 @@ class MinAccelerationCurve:
 
         Raises
         ------
+        TypeError
+            ``order`` not an int, ``frame`` not a str, ``inverse`` not a bool.
         GlinterpError
-            A bad ``order`` or ``frame``.
+            ``order`` not 1 or 2, ``frame`` not "world" or "body".
+
+        Examples
+        --------
+        The paper's keys turn about x at a constant rate, one turn per unit of time:
+
+        >>> import numpy as np
+        >>> from glinterp import PAPER_MATRICES
+        >>> curve = MinAccelerationCurve(np.linspace(0.0, 1.0, 4), PAPER_MATRICES)
+        >>> omega = curve.rates(np.array([0.5]), 1)[0][0, :3]
+        >>> (omega / (2 * np.pi)).round(6).tolist()
+        [1.0, 0.0, 0.0]
         """
         check_rate_arguments(order, frame, inverse)
         t = np.asarray(t, dtype=np.float64).reshape(-1)
