@@ -195,3 +195,16 @@ def test_min_acceleration_rates_near_zero_rotation_use_the_series(evaluation_bac
         assert np.abs(rates[:, :3]).max() < 1e-3
     t_inner, h = inner_points(interp)
     assert_close(interp(t_inner, order=2), finite_difference_rates(interp, t_inner, h, 2, "world"), 1e-6)
+
+
+@pytest.mark.parametrize("value, error, match", [
+    (0, glinterp.GlinterpError, r"workers must be a positive integer or -1 \(all cores\), got 0"),
+    (-3, glinterp.GlinterpError, r"workers must be a positive integer or -1 \(all cores\), got -3"),
+    (2.0, TypeError, "workers must be an integer .*got float"),
+    (False, TypeError, "workers must be an integer .*got bool"),
+])
+def test_bad_workers_for_derivatives(value, error, match):
+    interp = glinterp.paper_interpolator("bezier")
+    for call in (lambda: interp.sample(10, order=1, workers=value), lambda: interp(0.5, order=2, workers=value)):
+        with pytest.raises(error, match=match):
+            call()
