@@ -653,8 +653,10 @@ class Interpolator:
         dtype = _float_dtype(dtype)
         workers = as_workers(workers)
         curve = self._build()
-        out = np.zeros((n, 16), dtype=dtype)
-        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, gl=True, zeroed=True)
+        # np.empty, not np.zeros: a large np.zeros is fresh pages from the OS, whose first
+        # touch costs as much as writing the poses; np.empty reuses the allocator's pages.
+        out = np.empty((n, 16), dtype=dtype)
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, gl=True)
         return out
 
     # ------------------------------------------------------------------
@@ -841,8 +843,8 @@ class Interpolator:
         curve = self._build()
         if order:
             return _curve_rates(curve, np.linspace(*curve.domain, n), order, frame, workers)
-        out = np.zeros((n, 4, 4))
-        write_parallel(curve, np.linspace(*curve.domain, n), out, workers, zeroed=True)
+        out = np.empty((n, 4, 4))           # not np.zeros: see getGLInterpolation
+        write_parallel(curve, np.linspace(*curve.domain, n), out, workers)
         return out
 
     def positions(self, n: int) -> np.ndarray:
@@ -1500,7 +1502,7 @@ def _sample_count(n):
 def _float_dtype(dtype):
     try:
         dtype = np.dtype(dtype)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, SyntaxError) as exc:    # numpy parses strings: "," is a SyntaxError
         raise TypeError(f"dtype must be numpy.float32 or numpy.float64, got {dtype!r} ({exc})") from None
     if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
         raise GlinterpError(f"dtype must be numpy.float32 or numpy.float64, got {dtype}")

@@ -5,18 +5,29 @@ Imported lazily, on the first evaluation under the ``"numba"`` backend
 ``cache=True``: the first call of an install compiles (see the README for the
 time), later processes load the cached machine code.
 
-Each kernel is a plain loop over blocks of 128 samples: find the segments,
-evaluate the 12 rows of the curve (translation, then the rotation block row-major, as in
-:mod:`glinterp.sampling`), project the rotation block by the scaled Newton
-polar iteration of :mod:`glinterp._polar` (the same screening, scaling plan,
-stopping rule and step limit, applied per matrix instead of per chunk), and
-write the pose in the caller's layout. A sample the iteration does not accept
-is flagged; the caller computes it by the exact SVD path, as the numpy path
-does, so both backends agree to ~1e-12 (determinant fix, SVD fallback and
-ProjectionWarning included). Every kernel releases the GIL (``nogil``), so
-:mod:`glinterp.parallel` runs them on several threads. :func:`cubic_rates`
-does the same for the order-1 and order-2 rates of a projected piecewise
-cubic (the recursion of :mod:`glinterp.polar_derivatives`, per sample).
+Each kernel is a plain loop over blocks of :data:`BLOCK` samples: find the
+samples' segments, evaluate the 12 rows of the curve (translation, then the
+rotation block row-major, as in :mod:`glinterp.sampling`), project the
+rotation block by the scaled Newton polar iteration of :mod:`glinterp._polar`
+(the same screening, stopping rule and step limit; see :func:`_polar_rows` for
+the scaling), and write the pose in the caller's layout. A sample the
+iteration does not accept is flagged; the caller computes it by the exact SVD
+path, as the numpy path does, so both backends agree to ~1e-12 (determinant
+fix, SVD fallback and ProjectionWarning included). :func:`cubic_rates` does
+the same for the order-1 and order-2 rates of a projected piecewise cubic (the
+recursion of :mod:`glinterp.polar_derivatives`).
+
+The block is structure of arrays: one row of ``BLOCK`` numbers per entry, so
+that every pass is one loop along the block that the compiler vectorises
+across samples (4 doubles per AVX2 instruction; a pass over a block holds its
+nine matrix entries in registers). What keeps the loops vectorised, each
+measured: constant row offsets and full-block trip counts (a short block is
+padded), no Python-semantics division checks (``error_model="numpy"``), the
+``llvm.sqrt`` intrinsic instead of libm's ``sqrt``, selects instead of
+branches, integer instead of float counters, a polynomial sine for the
+geodesic, and a row stride that is not a multiple of 4 KB. Every kernel
+releases the GIL (``nogil``), so :mod:`glinterp.parallel` runs them on
+several threads.
 
 Curve kinds (``kind``): 0 a piecewise cubic (scipy ``PPoly`` coefficients,
 basis ``[dt^3, dt^2, dt, 1]``), 1 the piecewise geodesic (basis ``[1,
@@ -28,13 +39,32 @@ the coefficients of ``dt^1..dt^5`` of ``r`` (3 x 5) and of ``dt^0..dt^3`` of
 ``p`` (3 x 4), as :mod:`glinterp.min_acceleration` lays them out).
 """
 
+import math
+
 import numpy as np
 
 try:
     from numba import njit
+    from numba.core import types
+    from numba.extending import intrinsic
 except ImportError:        # the module stays importable (and its doctests run) without the
     def njit(*args, **options):   # extra; backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
+    _sqrt = math.sqrt
+else:
+    @intrinsic
+    def _sqrt(typing_context, x):
+        """``sqrt(x)`` as LLVM's ``llvm.sqrt`` intrinsic, which vectorises: numba's
+        ``math.sqrt``/``np.sqrt`` call libm's ``sqrt``, which may set ``errno`` and so
+        keeps every loop that contains it scalar."""
+        if not isinstance(x, types.Float):
+            return None
+
+        def codegen(context, builder, signature, arguments):
+            function = builder.module.declare_intrinsic("llvm.sqrt", [arguments[0].type])
+            return builder.call(function, arguments)
+        return x(x), codegen
+
 
 from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
@@ -44,134 +74,233 @@ __all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates"]
 
 # The numpy path's constants, so that the two backends cannot drift apart.
 _TAU = _polar.TAU
-_SCALED_STEPS = _polar.SCALED_STEPS
+# The kernels scale step 0 only (Frobenius); glinterp/_polar.py also scales step 1, by
+# det^(-1/3). A cube root does not vectorise, and a scaled pass here costs two unscaled
+# ones (two square roots and two more divisions per matrix), while on the paper's curves
+# dropping the second scaling adds at most one unscaled step: 1.16 against 1.31 ms per
+# 100,000 natural samples (benchmarks/bench.py reports the whole path). Both plans
+# converge to the polar factor (~1e-15), so the backends still agree to 1e-12.
+_SCALED_STEPS = 1
 _MAX_STEPS = _polar.MAX_STEPS
 _DET_MIN = _polar.DET_MIN
 _DET_MAX = _polar.DET_MAX
 _COND_MAX = _polar.COND_MAX
 _BEZIER_DIRECT_MAX = 64
-# Samples per block: the block's rows, cofactors and scalars (~30 KB) stay in L1/L2.
-_BLOCK = 128
-#: Matrices per call of :func:`polar_block`.
-BLOCK = _BLOCK
+#: Samples per block (and matrices per call of :func:`polar_block`): the block's
+#: work space (16 rows, 16 KB) stays in L1.
+BLOCK = 128
+# (-1)^i / (2i + 1)!, i = 0..10: the Taylor coefficients of sin(y) / y in y^2.
+_SINE_TAYLOR = np.array([(-1.0) ** i / float(np.prod(np.arange(1, 2 * i + 2, dtype=np.float64)))
+                         for i in range(11)])
+# pi in two parts for the sine's range reduction: the high part has 32 significant bits,
+# so k * _PI_HIGH is exact for k < 2^20.
+_INVERSE_PI = 1.0 / np.pi
+_PI_HIGH = float(np.float64(np.ldexp(np.round(np.ldexp(np.pi, 30)), -30)))
+_PI_LOW = float(np.pi - _PI_HIGH)
 # Up to this many segments the segment search is a branch-free count.
 _LINEAR_SEARCH_MAX = 16
+# A block whose samples span fewer segments than this is evaluated one segment at a
+# time (vectorised passes); beyond, each sample gathers its own coefficients.
+_MASKED_SEGMENTS = 4
+
+# The block's work space is one flat array of rows of BLOCK numbers, row r starting at
+# r * _STRIDE: with constant row offsets and loops over all BLOCK columns (a short last
+# block is padded with identities) the compiler proves that the rows never overlap and
+# vectorises every loop along the block, across matrices.
+_P = 0              # rows 0..2: translation
+_X = 3              # rows 3..11: the 3x3 matrices, row-major
+_ACCEPTED = 12      # 1.0 where the Newton iteration accepts the matrix
+_FROZEN = 13        # 1.0 once a matrix has stopped
+_T = 14             # the block's parameters (a short block repeats its last one)
+_DT = 15            # their offsets in their segments
+_ROWS = 16
+# Row stride: BLOCK plus 8 numbers, so that rows are never a multiple of 4 KB apart.
+# At a stride of 1 KB, rows r and r + 4 alias in the CPU's store-to-load check (it
+# compares address bits below 4 KB), and the passes, which load nine rows and store
+# nine, stalled on false dependencies: up to 1.5x slower, by the arrays' placement.
+_STRIDE = BLOCK + 8
+
+# Compiler options of every kernel. error_model="numpy": a float division by zero gives
+# inf (screened out below) instead of a Python exception, whose test on every division
+# would keep the loops scalar. fastmath={"contract"} only lets the compiler fuse a
+# multiply and an add into one FMA (one rounding instead of two); everything else
+# stays IEEE (no reassociation; NaN and inf honoured).
+_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+_INLINE = dict(_OPTIONS, inline="always")
 
 
-# The block's work space is one flat array of rows of _BLOCK numbers: row r of the
-# block starts at r * _BLOCK. With one base pointer and constant row offsets the
-# compiler sees that the rows never overlap and vectorises the loops along the block.
-_P = 0          # rows 0..2: translation; rows 3..11: the 3x3 matrices, row-major
-_X = 3
-_C = 12         # rows 12..20: cofactors
-_DET = 21
-_G = 22         # the step's scaling, 0 for a matrix that has stopped
-_A = 23
-_B = 24
-_SQUARES = 25
-_DONE = 26
-_ROWS = 27
+@njit(**_OPTIONS)
+def polar_block(X, ok, m):
+    """Rotation factors of the first ``m`` (<= BLOCK) matrices of ``X`` (9, BLOCK), in place.
 
-
-@njit(cache=True, nogil=True, inline="always")
-def _cofactors(W, m):
-    """Cofactors and determinants of the block's first ``m`` matrices."""
-    B = _BLOCK
-    x, c = _X * B, _C * B
-    for j in range(m):
-        x0, x1, x2 = W[x + j], W[x + B + j], W[x + 2 * B + j]
-        x3, x4, x5 = W[x + 3 * B + j], W[x + 4 * B + j], W[x + 5 * B + j]
-        x6, x7, x8 = W[x + 6 * B + j], W[x + 7 * B + j], W[x + 8 * B + j]
-        c0 = x4 * x8 - x5 * x7
-        c1 = x5 * x6 - x3 * x8
-        c2 = x3 * x7 - x4 * x6
-        W[c + j] = c0
-        W[c + B + j] = c1
-        W[c + 2 * B + j] = c2
-        W[c + 3 * B + j] = x7 * x2 - x8 * x1
-        W[c + 4 * B + j] = x8 * x0 - x6 * x2
-        W[c + 5 * B + j] = x6 * x1 - x7 * x0
-        W[c + 6 * B + j] = x1 * x5 - x2 * x4
-        W[c + 7 * B + j] = x2 * x3 - x0 * x5
-        W[c + 8 * B + j] = x0 * x4 - x1 * x3
-        W[_DET * B + j] = x0 * c0 + x1 * c1 + x2 * c2
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _newton_step(W, m):
-    """``X <- (g X + cof(X) / (g det X)) / 2`` for the block's first ``m`` matrices
-    (``g = 0``: the matrix has stopped, ``X <- 1 X + 0 cof``, unchanged)."""
-    B = _BLOCK
-    for j in range(m):
-        g = W[_G * B + j]
-        stopped = g == 0.0
-        W[_A * B + j] = 1.0 if stopped else 0.5 * g
-        W[_B * B + j] = 0.0 if stopped else 0.5 / (g * W[_DET * B + j])
-    for e in range(9):
-        x, c = (_X + e) * B, (_C + e) * B
-        for j in range(m):
-            W[x + j] = W[_A * B + j] * W[x + j] + W[_B * B + j] * W[c + j]
-
-
-@njit(cache=True, nogil=True)
-def _polar_block(W, ok, m):
-    """Replace the block's first ``m`` matrices by their rotation factors; ``ok[j]``
-    False where not accepted (that matrix is garbage).
-
-    Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``):
-    Frobenius scaling at step 0, determinant scaling at step 1, none later;
-    each matrix stops after the step at which its ``det X - 1 <= TAU`` (see
-    :mod:`glinterp._polar`; the numpy path stops per chunk, when all have
-    passed: the extra steps change a converged matrix by rounding only). Per
-    matrix, so that a sample's result does not depend on its neighbours:
-    sorted or not, whatever the number of workers, it is the same.
+    Row ``e`` of ``X`` holds entry ``e`` (row-major) of every matrix. ``ok[j]``
+    (BLOCK,) is set False where the iteration did not accept matrix ``j``
+    (its column is then garbage: compute it by the exact SVD path). The
+    iteration is :func:`_polar_rows`'s.
     """
-    B = _BLOCK
-    _cofactors(W, m)
-    for j in range(m):
-        W[_SQUARES * B + j] = 0.0
-        W[_G * B + j] = 0.0
+    W = np.empty(_ROWS * _STRIDE)
     for e in range(9):
-        x, c = (_X + e) * B, (_C + e) * B
         for j in range(m):
-            W[_SQUARES * B + j] += W[x + j] * W[x + j]
-            W[_G * B + j] += W[c + j] * W[c + j]          # ||cof||_F^2, for the Frobenius scaling
+            W[(_X + e) * _STRIDE + j] = X[e, j]
+    _pad(W, m)
+    _polar_rows(W)
+    for e in range(9):
+        for j in range(m):
+            X[e, j] = W[(_X + e) * _STRIDE + j]
     for j in range(m):
-        det, squares = W[_DET * B + j], W[_SQUARES * B + j]
-        ok[j] = det > _DET_MIN and det < _DET_MAX and squares * np.sqrt(squares) <= _COND_MAX * det
-    for j in range(m):
-        if not ok[j]:           # iterate harmlessly on the identity
-            for e in range(9):
-                W[(_X + e) * B + j] = 1.0 if e % 4 == 0 else 0.0
-                W[(_C + e) * B + j] = W[(_X + e) * B + j]
-            W[_DET * B + j] = 1.0
-            W[_G * B + j] = 3.0
-            W[_SQUARES * B + j] = 3.0
-    for j in range(m):
-        W[_G * B + j] = np.sqrt(np.sqrt(W[_G * B + j] / W[_SQUARES * B + j]) / W[_DET * B + j])
-        W[_DONE * B + j] = 0.0
-    _newton_step(W, m)
+        ok[j] = W[_ACCEPTED * _STRIDE + j] != 0.0
+
+
+@njit(**_INLINE)
+def _pad(W, m):
+    """Columns ``m..BLOCK`` of a short block: identity rotations at the origin."""
+    for j in range(m, BLOCK):
+        for r in range(12):
+            W[r * _STRIDE + j] = 1.0 if r in (_X, _X + 4, _X + 8) else 0.0
+
+
+@njit(**_INLINE)
+def _pick(condition, a, b):
+    """``a if condition else b`` of values already computed: a select, not a branch."""
+    return a if condition else b
+
+
+@njit(**_INLINE)
+def _matrix(W, j):
+    """Matrix ``j`` of the block, its cofactors and its determinant."""
+    x0, x1, x2 = W[_X * _STRIDE + j], W[(_X + 1) * _STRIDE + j], W[(_X + 2) * _STRIDE + j]
+    x3, x4, x5 = W[(_X + 3) * _STRIDE + j], W[(_X + 4) * _STRIDE + j], W[(_X + 5) * _STRIDE + j]
+    x6, x7, x8 = W[(_X + 6) * _STRIDE + j], W[(_X + 7) * _STRIDE + j], W[(_X + 8) * _STRIDE + j]
+    c0 = x4 * x8 - x5 * x7
+    c1 = x5 * x6 - x3 * x8
+    c2 = x3 * x7 - x4 * x6
+    c3 = x7 * x2 - x8 * x1
+    c4 = x8 * x0 - x6 * x2
+    c5 = x6 * x1 - x7 * x0
+    c6 = x1 * x5 - x2 * x4
+    c7 = x2 * x3 - x0 * x5
+    c8 = x0 * x4 - x1 * x3
+    det = x0 * c0 + x1 * c1 + x2 * c2
+    return (x0, x1, x2, x3, x4, x5, x6, x7, x8), (c0, c1, c2, c3, c4, c5, c6, c7, c8), det
+
+
+@njit(**_INLINE)
+def _squares(v):
+    return (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3] + v[4] * v[4] + v[5] * v[5]
+            + v[6] * v[6] + v[7] * v[7] + v[8] * v[8])
+
+
+@njit(**_INLINE)
+def _frobenius_scale(x, c, det):
+    """``g = (||X^-1||_F / ||X||_F)^(1/2)`` (``X^-1 = cof^T / det``) and ``1 / (g det)``,
+    with one division for ``g``: ``g^2 = sqrt(|cof|^2 |X|^2) / (|X|^2 det)``."""
+    squares = _squares(x)
+    g = _sqrt(_sqrt(_squares(c) * squares) / (squares * det))
+    return g, 1.0 / (g * det)
+
+
+@njit(**_INLINE)
+def _set_matrix(W, j, x, c, a, b):
+    """Matrix ``j`` <- ``(a x + b c) / 2``."""
+    for e in range(9):
+        W[(_X + e) * _STRIDE + j] = 0.5 * (a * x[e] + b * c[e])
+
+
+@njit(**_OPTIONS)
+def _polar_rows(W):
+    """Replace every matrix of the block by its rotation factor; row ``_ACCEPTED``
+    says which ones the iteration accepts (the others hold garbage).
+
+    Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``) as in
+    :mod:`glinterp._polar` (the same screening, stopping rule and step limit),
+    with Frobenius scaling at both scaled steps: the numpy path scales step 1
+    by ``det^(-1/3)``, but a cube root does not vectorise, and both plans take
+    the same steps on the paper's curves (3.8 per block of the natural curve)
+    and converge to the polar factor to ~1e-15. Each matrix stops after the
+    step at which its ``det X - 1 <= TAU``; a stopped matrix takes the step
+    ``X <- X`` (a select), so a sample's result does not depend on its
+    neighbours: sorted or not, whatever the number of workers, it is the same.
+    Every flag is a float and every test a select, so that each pass is one
+    branch-free loop along the block; the count of matrices still iterating is
+    an integer sum (a float one could not be reordered, and so vectorised).
+    """
+    for j in range(BLOCK):
+        x, c, det = _matrix(W, j)
+        squares = _squares(x)
+        good = (det > _DET_MIN) & (det < _DET_MAX) & (squares * _sqrt(squares) <= _COND_MAX * det)
+        g, h = _frobenius_scale(x, c, det)
+        # Selects, not products: an excluded matrix may hold inf or NaN here. It becomes
+        # the identity, frozen.
+        for e in range(9):
+            W[(_X + e) * _STRIDE + j] = _pick(good, 0.5 * (g * x[e] + h * c[e]), 1.0 if e % 4 == 0 else 0.0)
+        W[_ACCEPTED * _STRIDE + j] = _pick(good, 1.0, 0.0)
+        W[_FROZEN * _STRIDE + j] = _pick(good, 0.0, 1.0)
     for step in range(1, _MAX_STEPS):
-        _cofactors(W, m)
-        remaining = 0
-        for j in range(m):
-            if W[_DONE * B + j] != 0.0:
-                W[_G * B + j] = 0.0
-                continue
-            det = W[_DET * B + j]
-            last = det - 1.0 <= _TAU or step == _MAX_STEPS - 1
-            if last:
-                ok[j] = ok[j] and det - 1.0 <= _TAU
-                W[_DONE * B + j] = 1.0
-            else:
-                remaining += 1
-            W[_G * B + j] = 1.0 / np.cbrt(det) if step < _SCALED_STEPS and not last else 1.0
-        _newton_step(W, m)
+        final = step == _MAX_STEPS - 1
+        if step < _SCALED_STEPS:
+            remaining = _scaled_pass(W, final)
+        else:
+            remaining = _plain_pass(W, final)
         if remaining == 0:
             return
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_INLINE)
+def _stop_test(W, j, det, final):
+    """Whether matrix ``j`` still iterates, and whether it takes this step as its last."""
+    still = W[_FROZEN * _STRIDE + j] == 0.0
+    passed = det - 1.0 <= _TAU
+    # A matrix that reaches the step limit without passing is not accepted.
+    W[_ACCEPTED * _STRIDE + j] = _pick(still & final & ~passed, 0.0, W[_ACCEPTED * _STRIDE + j])
+    going_on = still & ~(passed | final)
+    W[_FROZEN * _STRIDE + j] = _pick(going_on, 0.0, 1.0)
+    return still, passed | final, _pick(going_on, 1, 0)
+
+
+@njit(**_INLINE)
+def _rough_frobenius_scale(x, c, det):
+    """:func:`_frobenius_scale` in float32, ~4x cheaper (divisions and square roots
+    dominate a pass). A scaled step ``X <- (a X + b cof(X)) / 2`` keeps the
+    singular vectors for any ``a, b > 0``, so rounding ``g`` and ``1 / (g det)``
+    changes only how fast the singular values approach 1, not the limit. From
+    step 1 on every singular value lies in [1, cond^(1/2)] with cond <= COND_MAX
+    (see the screen), so every term below is within float32's range."""
+    squares = np.float32(_squares(x))
+    cofactor_squares = np.float32(_squares(c))
+    det32 = np.float32(det)
+    g = _sqrt(_sqrt(cofactor_squares * squares) / (squares * det32))
+    return np.float64(g), np.float64(np.float32(1.0) / (g * det32))
+
+
+@njit(**_OPTIONS)
+def _scaled_pass(W, final):
+    """A Frobenius-scaled step of every matrix still iterating (unscaled if it is its
+    last); returns how many go on."""
+    remaining = 0
+    for j in range(BLOCK):
+        x, c, det = _matrix(W, j)
+        still, last, going_on = _stop_test(W, j, det, final)
+        g, h = _rough_frobenius_scale(x, c, det)
+        g = _pick(last, 1.0, g)
+        h = _pick(last, 1.0 / det, h)
+        _set_matrix(W, j, x, c, _pick(still, g, 2.0), _pick(still, h, 0.0))
+        remaining += going_on
+    return remaining
+
+
+@njit(**_OPTIONS)
+def _plain_pass(W, final):
+    """An unscaled step of every matrix still iterating; returns how many go on."""
+    remaining = 0
+    for j in range(BLOCK):
+        x, c, det = _matrix(W, j)
+        still, last, going_on = _stop_test(W, j, det, final)
+        _set_matrix(W, j, x, c, _pick(still, 1.0, 2.0), _pick(still, 1.0 / det, 0.0))
+        remaining += going_on
+    return remaining
+
+
+@njit(**_INLINE)
 def _segment(breaks, value, hint):
     """Segment ``k`` with ``breaks[k] <= value < breaks[k + 1]``, clipped to the ends
     (as ``searchsorted(side="right") - 1``); ``hint`` is tried first (sorted input)."""
@@ -195,7 +324,7 @@ def _segment(breaks, value, hint):
     return min(max(lo - 1, 0), last)
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _bezier_weights(s, extra, w):
     """Bernstein weights of degree ``w.size - 1`` at ``s`` into ``w``; ``extra`` holds the
     binomial coefficients, or their logarithms beyond 64 control points."""
@@ -223,76 +352,234 @@ def _bezier_weights(s, extra, w):
         power *= r
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _rotation_vector_pose(table, k, dt, V, j):
-    """Column ``j`` of ``V``: ``p(dt)``, then ``R_k exp(hat(r(dt)))`` row-major (see module notes).
+@njit(**_INLINE)
+def _sine_any(x):
+    """``sin(x)`` for ``0 <= x`` up to ~1e6: ``x = k pi + y`` with ``|y| <= pi / 2`` (``pi``
+    in two parts, so that ``k pi`` is exact for ``k < 2^20``), then :func:`_sine_taylor`
+    of ``y`` with the sign of ``k``'s parity. Within 2e-16 of libm for ``x <= pi`` (a
+    piece's turn), and k * 1.2e-16 beyond (``np.pi``'s own rounding)."""
+    k = np.int64(x * _INVERSE_PI + 0.5)
+    y = (x - k * _PI_HIGH) - k * _PI_LOW
+    value = _sine_taylor(y)
+    return _pick((k & 1) == 1, -value, value)
+
+
+@njit(**_INLINE)
+def _rotation_vector_sample(table, k, dt):
+    """``p(dt)`` and ``R_k exp(hat(r(dt)))`` (row-major) of piece ``k`` (see module notes).
 
     ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = |r|^2``,
     ``A = sin(theta) / theta`` and ``B = (sin(theta / 2) / (theta / 2))^2 / 2``
     (no cancellation; exact at ``theta = 0``).
     """
-    r = np.empty(3)
-    for a in range(3):
-        value = table[k, 9 + 5 * a + 4, 0]
-        for q in range(3, -1, -1):
-            value = value * dt + table[k, 9 + 5 * a + q, 0]
-        r[a] = value * dt
-        position = table[k, 24 + 4 * a + 3, 0]
-        for q in range(2, -1, -1):
-            position = position * dt + table[k, 24 + 4 * a + q, 0]
-        V[a * _BLOCK + j] = position
+    r = (_rotation_vector_coordinate(table, k, 0, dt), _rotation_vector_coordinate(table, k, 1, dt),
+         _rotation_vector_coordinate(table, k, 2, dt))
+    p = (_rotation_vector_position(table, k, 0, dt), _rotation_vector_position(table, k, 1, dt),
+         _rotation_vector_position(table, k, 2, dt))
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
-    theta = np.sqrt(s)
-    if theta == 0.0:
-        A = 1.0
-        half = 1.0
-    else:
-        A = np.sin(theta) / theta
-        half = np.sin(0.5 * theta) / (0.5 * theta)
+    theta = _sqrt(s)
+    zero = theta == 0.0
+    safe = _pick(zero, 1.0, theta)
+    A = _pick(zero, 1.0, _sine_any(theta) / safe)
+    half = _pick(zero, 1.0, _sine_any(0.5 * theta) / (0.5 * safe))
     B = 0.5 * half * half
     diagonal = 1.0 - B * s
-    E = np.empty(9)
-    E[0] = diagonal + B * r[0] * r[0]
-    E[4] = diagonal + B * r[1] * r[1]
-    E[8] = diagonal + B * r[2] * r[2]
     xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
-    E[1], E[3] = xy - A * r[2], xy + A * r[2]
-    E[2], E[6] = xz + A * r[1], xz - A * r[1]
-    E[5], E[7] = yz - A * r[0], yz + A * r[0]
-    for a in range(3):
-        for b in range(3):
-            V[(3 + 3 * a + b) * _BLOCK + j] = table[k, 3 * a, 0] * E[b] + table[k, 3 * a + 1, 0] * E[3 + b] \
-                + table[k, 3 * a + 2, 0] * E[6 + b]
+    E = (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
+         xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
+         xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
+    R = (table[k, 0, 0], table[k, 1, 0], table[k, 2, 0], table[k, 3, 0], table[k, 4, 0],
+         table[k, 5, 0], table[k, 6, 0], table[k, 7, 0], table[k, 8, 0])
+    X = (R[0] * E[0] + R[1] * E[3] + R[2] * E[6], R[0] * E[1] + R[1] * E[4] + R[2] * E[7],
+         R[0] * E[2] + R[1] * E[5] + R[2] * E[8],
+         R[3] * E[0] + R[4] * E[3] + R[5] * E[6], R[3] * E[1] + R[4] * E[4] + R[5] * E[7],
+         R[3] * E[2] + R[4] * E[5] + R[5] * E[8],
+         R[6] * E[0] + R[7] * E[3] + R[8] * E[6], R[6] * E[1] + R[7] * E[4] + R[8] * E[7],
+         R[6] * E[2] + R[7] * E[5] + R[8] * E[8])
+    return p, X
 
 
-@njit(cache=True, nogil=True)
-def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
-    """The 12 evaluated rows of the block (``V[r * _BLOCK + j]``) at ``t[start:start + m]``."""
-    if kind == CUBIC:
-        for j in range(m):
+@njit(**_INLINE)
+def _rotation_vector_coordinate(table, k, a, dt):
+    """Coordinate ``a`` of ``r(dt)``: ``dt (c1 + dt (c2 + ... + dt c5))``."""
+    base = 9 + 5 * a
+    return dt * (table[k, base, 0] + dt * (table[k, base + 1, 0] + dt * (table[k, base + 2, 0] + dt * (
+        table[k, base + 3, 0] + dt * table[k, base + 4, 0]))))
+
+
+@njit(**_INLINE)
+def _rotation_vector_position(table, k, a, dt):
+    """Coordinate ``a`` of ``p(dt)``, a cubic."""
+    base = 24 + 4 * a
+    return table[k, base, 0] + dt * (table[k, base + 1, 0] + dt * (table[k, base + 2, 0] + dt * table[k, base + 3, 0]))
+
+
+@njit(**_OPTIONS)
+def _rotation_vector_rows(low, high, segments, breaks, table, W):
+    """The minimum-acceleration curve's 12 rows at the block's parameters, pieces
+    ``low..high``, one vectorised pass per piece as in :func:`_cubic_rows`."""
+    if high - low >= _MASKED_SEGMENTS:
+        for j in range(BLOCK):
             k = segments[j]
-            dt = t[start + j] - breaks[k]
-            dt2 = dt * dt
-            dt3 = dt2 * dt
-            for r in range(12):
-                V[r * _BLOCK + j] = (table[k, r, 0] * dt3 + table[k, r, 1] * dt2 + table[k, r, 2] * dt
-                                     + table[k, r, 3])
-    elif kind == GEODESIC:
+            p, X = _rotation_vector_sample(table, k, W[_T * _STRIDE + j] - breaks[k])
+            for a in range(3):
+                W[(_P + a) * _STRIDE + j] = p[a]
+            for e in range(9):
+                W[(_X + e) * _STRIDE + j] = X[e]
+        return
+    for k in range(low, high + 1):
+        for j in range(BLOCK):
+            keep = (k == low) | (segments[j] == k)
+            p, X = _rotation_vector_sample(table, k, W[_T * _STRIDE + j] - breaks[k])
+            for a in range(3):
+                W[(_P + a) * _STRIDE + j] = _pick(keep, p[a], W[(_P + a) * _STRIDE + j])
+            for e in range(9):
+                W[(_X + e) * _STRIDE + j] = _pick(keep, X[e], W[(_X + e) * _STRIDE + j])
+
+
+@njit(**_OPTIONS)
+def _block_segments(t, start, m, breaks, segments, W, hint):
+    """Copy the block's parameters into row ``_T`` (a short block repeats its last
+    one) and find their segments into ``segments``. Returns the lowest and the
+    highest segment of the block.
+
+    Sorted ``t`` mostly gives blocks inside one segment: one vectorised test
+    finds them, with no search per sample. Otherwise, up to
+    ``_LINEAR_SEARCH_MAX`` segments, each sample's segment is a vectorised
+    count of the breaks below it, else a search from the previous sample's.
+    """
+    for j in range(m):
+        W[_T * _STRIDE + j] = t[start + j]
+    for j in range(m, BLOCK):
+        W[_T * _STRIDE + j] = t[start + m - 1]
+    last = breaks.size - 2
+    k = _segment(breaks, t[start], hint)
+    lo = breaks[k] if k > 0 else -np.inf
+    hi = breaks[k + 1] if k < last else np.inf
+    inside = 0
+    for j in range(BLOCK):
+        value = W[_T * _STRIDE + j]
+        inside += _pick((value >= lo) & (value < hi), 1, 0)
+    if inside == BLOCK:
+        for j in range(BLOCK):
+            segments[j] = k
+        return k, k
+    if last < _LINEAR_SEARCH_MAX:
+        for j in range(BLOCK):
+            segments[j] = 0
+        for index in range(1, last + 1):
+            edge = breaks[index]
+            for j in range(BLOCK):
+                segments[j] += _pick(W[_T * _STRIDE + j] >= edge, 1, 0)
+    else:
         for j in range(m):
+            k = _segment(breaks, t[start + j], k)
+            segments[j] = k
+        for j in range(m, BLOCK):
+            segments[j] = segments[m - 1]
+    low, high = segments[0], segments[0]
+    for j in range(BLOCK):
+        low = min(low, segments[j])
+        high = max(high, segments[j])
+    return low, high
+
+
+@njit(**_INLINE)
+def _cubic_sample(table, k, r, dt):
+    return ((table[k, r, 0] * dt + table[k, r, 1]) * dt + table[k, r, 2]) * dt + table[k, r, 3]
+
+
+@njit(**_OPTIONS)
+def _cubic_rows(low, high, segments, breaks, table, W):
+    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order),
+    whose segments lie in ``low..high``.
+
+    With few segments in the block (always, for sorted ``t``; for unsorted
+    ``t`` over few keys) each segment is one vectorised pass over the block
+    with its coefficients as loop constants, kept where the sample lies in it;
+    with more, each sample gathers its own coefficients.
+    """
+    if high - low >= _MASKED_SEGMENTS:
+        for j in range(BLOCK):
             k = segments[j]
-            u = (t[start + j] - breaks[k]) / (breaks[k + 1] - breaks[k])
-            phi = u * extra[k]
-            sine = np.sin(phi)
-            half = np.sin(0.5 * phi)
-            versine = 2.0 * half * half         # 1 - cos(phi), no cancellation
+            dt = W[_T * _STRIDE + j] - breaks[k]
             for r in range(12):
-                V[r * _BLOCK + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
+                W[r * _STRIDE + j] = _cubic_sample(table, k, r, dt)
+        return
+    for k in range(low, high + 1):
+        origin = breaks[k]
+        for j in range(BLOCK):
+            W[_DT * _STRIDE + j] = W[_T * _STRIDE + j] - origin
+        for r in range(12):
+            c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
+            for j in range(BLOCK):
+                dt = W[_DT * _STRIDE + j]
+                value = ((c0 * dt + c1) * dt + c2) * dt + c3
+                W[r * _STRIDE + j] = _pick((k == low) | (segments[j] == k), value, W[r * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _sine(x):
+    """``sin(x)`` for ``x`` in [0, pi] (a geodesic's angles), to ~2e-16: :func:`_sine_taylor`
+    of ``min(x, pi - x)``. Unlike libm's ``sin`` it vectorises."""
+    return _sine_taylor(_pick(x <= 0.5 * np.pi, x, np.pi - x))
+
+
+@njit(**_INLINE)
+def _sine_taylor(y):
+    """``sin(y)`` for ``|y| <= pi / 2``: the odd Taylor polynomial of degree 21 (its next
+    term is < 2e-18 at pi / 2)."""
+    y2 = y * y
+    value = _SINE_TAYLOR[10]
+    for i in range(9, -1, -1):
+        value = value * y2 + _SINE_TAYLOR[i]
+    return value * y
+
+
+@njit(**_INLINE)
+def _geodesic_row_terms(W, j, start_time, inverse_length, angle):
+    """``(u, sin(u theta), 1 - cos(u theta))`` of sample ``j`` (``1 - cos = 2 sin^2(phi/2)``:
+    no cancellation)."""
+    u = (W[_T * _STRIDE + j] - start_time) * inverse_length
+    phi = u * angle
+    half = _sine(0.5 * phi)
+    return u, _sine(phi), 2.0 * half * half
+
+
+@njit(**_OPTIONS)
+def _geodesic_rows(low, high, segments, breaks, table, angles, W):
+    """The piecewise geodesic's 12 rows (basis ``[1, sin(u theta), 1 - cos(u theta), u]``),
+    segments ``low..high``, as :func:`_cubic_rows` does."""
+    if high - low >= _MASKED_SEGMENTS:
+        for j in range(BLOCK):
+            k = segments[j]
+            u, sine, versine = _geodesic_row_terms(W, j, breaks[k], 1.0 / (breaks[k + 1] - breaks[k]),
+                                                   angles[k])
+            for r in range(12):
+                W[r * _STRIDE + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
                     + table[k, r, 3] * u
+        return
+    for k in range(low, high + 1):
+        inverse_length = 1.0 / (breaks[k + 1] - breaks[k])
+        for j in range(BLOCK):
+            u, sine, versine = _geodesic_row_terms(W, j, breaks[k], inverse_length, angles[k])
+            keep = (k == low) | (segments[j] == k)
+            for r in range(12):
+                value = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine + table[k, r, 3] * u
+                W[r * _STRIDE + j] = _pick(keep, value, W[r * _STRIDE + j])
+
+
+@njit(**_OPTIONS)
+def _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights, W):
+    """The 12 evaluated rows of the block at ``t[start:start + m]``: translation, then
+    the rotation block row-major (rows ``_P``, ``_X`` of ``W``); ``segments`` holds
+    the samples' segments, from ``low`` to ``high`` (not for Bezier curves)."""
+    if kind == CUBIC:
+        _cubic_rows(low, high, segments, breaks, table, W)
+    elif kind == GEODESIC:
+        _geodesic_rows(low, high, segments, breaks, table, extra, W)
     elif kind == ROTATION_VECTOR:
-        for j in range(m):
-            k = segments[j]
-            dt = t[start + j] - breaks[k]
-            _rotation_vector_pose(table, k, dt, V, j)
+        _rotation_vector_rows(low, high, segments, breaks, table, W)
     else:
         for j in range(m):
             s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])
@@ -301,126 +588,251 @@ def _rows(kind, t, start, m, segments, breaks, table, extra, weights, V):
                 total = 0.0
                 for i in range(weights.size):
                     total += table[0, r, i] * weights[i]
-                V[r * _BLOCK + j] = total
+                W[r * _STRIDE + j] = total
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _rotated_back(V, a, j):
-    """Entry ``a`` of ``R^T p`` for sample ``j`` of the block."""
-    B = _BLOCK
-    return V[(3 + a) * B + j] * V[j] + V[(6 + a) * B + j] * V[B + j] + V[(9 + a) * B + j] * V[2 * B + j]
-
-
-@njit(cache=True, nogil=True)
-def _store(V, m, out, start, gl, inverse):
-    """Write the block's poses ``[[R, p], [0, 1]]`` (``V``: p, then R row-major), or
-    their inverses, into rows ``start:start + m`` of ``out`` (n, 16): math
-    convention, or column-major when ``gl``."""
-    for j in range(m):
-        i = start + j
+@njit(**_OPTIONS)
+def _invert(W):
+    """Translation rows <- ``-R^T p`` (the rotation rows hold ``R``)."""
+    for j in range(BLOCK):
+        p0, p1, p2 = W[_P * _STRIDE + j], W[(_P + 1) * _STRIDE + j], W[(_P + 2) * _STRIDE + j]
         for a in range(3):
-            for b in range(3):
-                value = V[(3 + 3 * b + a) * _BLOCK + j] if inverse else V[(3 + 3 * a + b) * _BLOCK + j]
-                out[i, 4 * b + a if gl else 4 * a + b] = value
-            if inverse:      # -R^T p: entry a is -sum_b R[b, a] p[b]
-                p = -_rotated_back(V, a, j)
-            else:
-                p = V[a * _BLOCK + j]
-            out[i, 12 + a if gl else 4 * a + 3] = p
-        for b in range(3):
-            out[i, 4 * b + 3 if gl else 12 + b] = 0.0
-        out[i, 15] = 1.0
+            W[(_P + a) * _STRIDE + j] = -(W[(_X + a) * _STRIDE + j] * p0 + W[(_X + 3 + a) * _STRIDE + j] * p1
+                                        + W[(_X + 6 + a) * _STRIDE + j] * p2)
 
 
-@njit(cache=True, nogil=True)
-def _first_not_finite(V, m, ok, inverse):
-    """Index in the block of the first pose whose translation is not finite, or -1
-    (for ``inverse`` also ``-R^T p``, on the accepted samples)."""
+@njit(**_OPTIONS)
+def _first_not_finite(W, m):
+    """Index in the block of the first pose whose translation is not finite, or -1."""
+    finite = 0
+    for j in range(BLOCK):
+        # x - x is 0 for a finite x and NaN for inf or NaN: one test for both.
+        for a in range(3):
+            value = W[(_P + a) * _STRIDE + j]
+            finite += _pick(value - value == 0.0, 1, 0)
+    if finite == 3 * BLOCK:
+        return -1
     for j in range(m):
         for a in range(3):
-            value = V[a * _BLOCK + j]
-            if inverse and ok[j]:
-                value = _rotated_back(V, a, j)
-            if not np.isfinite(value):
+            if not np.isfinite(W[(_P + a) * _STRIDE + j]):
                 return j
     return -1
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
+def _store(W, m, out, start, gl, inverse):
+    """Write the block's poses ``[[R, p], [0, 1]]`` (with ``inverse``, ``[[R^T, p]]``:
+    the translation rows then hold ``-R^T p``) into rows ``start:start + m`` of
+    ``out`` (n * 16,): math convention, or column-major when ``gl``."""
+    transposed = gl != inverse            # entry (a, b) of R goes to 4 b + a
+    for j in range(m):
+        o = 16 * (start + j)
+        for a in range(3):
+            for b in range(3):
+                out[o + (4 * b + a if transposed else 4 * a + b)] = W[(_X + 3 * a + b) * _STRIDE + j]
+            out[o + (12 + a if gl else 4 * a + 3)] = W[(_P + a) * _STRIDE + j]
+            out[o + (4 * a + 3 if gl else 12 + a)] = 0.0
+        out[o + 15] = 1.0
+
+
+@njit(**_OPTIONS)
 def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, rejected):
-    """Evaluate, project (if ``project``) and write the poses at ``t`` (n,) into ``out`` (n, 16).
+    """Evaluate, project (if ``project``) and write the poses at ``t`` (n,) into ``out`` (n * 16,).
 
     ``rejected[i]`` is set to True where the Newton iteration did not accept
     the sample (its row is garbage; the caller recomputes it exactly).
     Returns the index of the first sample whose translation is not finite, or -1.
     """
-    V = np.empty(_ROWS * _BLOCK)
-    ok = np.ones(_BLOCK, dtype=np.bool_)
-    segments = np.zeros(_BLOCK, dtype=np.int64)
+    W = np.empty(_ROWS * _STRIDE)
+    segments = np.zeros(BLOCK, dtype=np.int64)
     weights = np.empty(table.shape[2] if kind == BEZIER else 1)
-    k = 0
-    for start in range(0, t.size, _BLOCK):
-        m = min(_BLOCK, t.size - start)
+    hint = 0
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
+        low = high = 0
         if kind != BEZIER:
-            for j in range(m):
-                k = _segment(breaks, t[start + j], k)
-                segments[j] = k
-        _rows(kind, t, start, m, segments, breaks, table, extra, weights, V)
+            low, high = _block_segments(t, start, m, breaks, segments, W, hint)
+            hint = segments[m - 1]
+        _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights, W)
+        _pad(W, m)
         if project:
-            _polar_block(V, ok, m)
+            _polar_rows(W)
             for j in range(m):
-                rejected[start + j] = not ok[j]
-        bad = _first_not_finite(V, m, ok, inverse)
+                rejected[start + j] = W[_ACCEPTED * _STRIDE + j] == 0.0
+        if inverse:
+            _invert(W)
+        bad = _first_not_finite(W, m)
         if bad >= 0:
             return start + bad
-        _store(V, m, out, start, gl, inverse)
+        _store(W, m, out, start, gl, inverse)
     return -1
 
 
-@njit(cache=True, nogil=True)
-def polar_block(X, ok, m):
-    """Rotation factors of the first ``m`` (<= BLOCK) matrices of ``X`` (9, BLOCK), in place.
-
-    Row ``e`` of ``X`` holds entry ``e`` (row-major) of every matrix. ``ok[j]``
-    (BLOCK,) is set False where the iteration did not accept matrix ``j``
-    (its column is then garbage: compute it by the exact SVD path).
-    """
-    W = np.empty(_ROWS * _BLOCK)
-    for e in range(9):
-        for j in range(m):
-            W[(_X + e) * _BLOCK + j] = X[e, j]
-    _polar_block(W, ok, m)
-    for e in range(9):
-        for j in range(m):
-            X[e, j] = W[(_X + e) * _BLOCK + j]
-
-
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def polar_batch(M, out, rejected):
     """Rotation factors of ``M`` (n, 9) into ``out`` (n, 9); ``rejected`` as in :func:`write_poses`."""
-    W = np.empty(_ROWS * _BLOCK)
-    ok = np.empty(_BLOCK, dtype=np.bool_)
-    for start in range(0, M.shape[0], _BLOCK):
-        m = min(_BLOCK, M.shape[0] - start)
+    W = np.empty(_ROWS * _STRIDE)
+    for start in range(0, M.shape[0], BLOCK):
+        m = min(BLOCK, M.shape[0] - start)
         for j in range(m):
             for e in range(9):
-                W[(_X + e) * _BLOCK + j] = M[start + j, e]
-        _polar_block(W, ok, m)
+                W[(_X + e) * _STRIDE + j] = M[start + j, e]
+        _pad(W, m)
+        _polar_rows(W)
         for j in range(m):
-            rejected[start + j] = not ok[j]
+            rejected[start + j] = W[_ACCEPTED * _STRIDE + j] == 0.0
             for e in range(9):
-                out[start + j, e] = W[(_X + e) * _BLOCK + j]
+                out[start + j, e] = W[(_X + e) * _STRIDE + j]
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _tmul3(X, Y, out):
-    """``out = X^T Y`` for row-major 3x3 (9,) arrays."""
-    for i in range(3):
-        for j in range(3):
-            out[3 * i + j] = X[i] * Y[j] + X[3 + i] * Y[3 + j] + X[6 + i] * Y[6 + j]
+# The rates kernel's extra rows, after the pose rows: the ambient rotation block's
+# value and first two derivatives, the translation's derivatives, and the outputs.
+_B0 = _ROWS             # 9 rows each
+_B1 = _B0 + 9
+_B2 = _B1 + 9
+_DP = _B2 + 9           # 3 rows: p'; then 3 rows: p''
+_OUT = _DP + 6          # 6 rows: [omega, v]; then 6 rows: [omega', p'']
+_SINGULAR = _OUT + 12   # 1.0 where the sample lies on the projection's singular set
+_RATE_ROWS = _SINGULAR + 1
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
+def _cubic_jet_rows(low, high, segments, breaks, table, W, order):
+    """Value, first and second derivative of the 12 entries of a piecewise cubic
+    (``table`` (S, 12, 4): rows 0..8 the rotation block, 9..11 the translation) at
+    the block's parameters, one vectorised pass per segment as in :func:`_cubic_rows`."""
+    for k in range(low, high + 1):
+        origin = breaks[k]
+        for e in range(12):
+            c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
+            value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
+            first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
+            second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
+            for j in range(BLOCK):
+                keep = (k == low) | (segments[j] == k)
+                dt = W[_T * _STRIDE + j] - origin
+                W[value_row + j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, W[value_row + j])
+                W[first_row + j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, W[first_row + j])
+                if order == 2:
+                    W[second_row + j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, W[second_row + j])
+
+
+@njit(**_INLINE)
+def _row9(W, row, j):
+    return (W[row * _STRIDE + j], W[(row + 1) * _STRIDE + j], W[(row + 2) * _STRIDE + j],
+            W[(row + 3) * _STRIDE + j], W[(row + 4) * _STRIDE + j], W[(row + 5) * _STRIDE + j],
+            W[(row + 6) * _STRIDE + j], W[(row + 7) * _STRIDE + j], W[(row + 8) * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _transposed_times(X, Y):
+    """``X^T Y`` of row-major 3x3 tuples."""
+    return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
+            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8],
+            X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6], X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7],
+            X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
+            X[2] * Y[0] + X[5] * Y[3] + X[8] * Y[6], X[2] * Y[1] + X[5] * Y[4] + X[8] * Y[7],
+            X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
+
+
+@njit(**_INLINE)
+def _solve(adjugate, inverse_det, T):
+    """``w`` with ``(tr(S) I - S) w = vee(T - T^T)``, by the adjugate (symmetric: 6 entries)."""
+    a0, a1, a2, a3, a4, a5 = adjugate
+    x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
+    return ((a0 * x + a3 * y + a4 * z) * inverse_det, (a3 * x + a1 * y + a5 * z) * inverse_det,
+            (a4 * x + a5 * y + a2 * z) * inverse_det)
+
+
+@njit(**_INLINE)
+def _hat(w):
+    return (0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+
+
+@njit(**_INLINE)
+def _write_rates(W, j, row, Q, w, factor, rotate, sign):
+    """Angular rate ``sign * factor * w`` (rotated by ``Q`` if ``rotate``) into rows ``row..row+2``."""
+    r0, r1, r2 = factor * w[0], factor * w[1], factor * w[2]
+    if rotate:
+        r0, r1, r2 = (Q[0] * r0 + Q[1] * r1 + Q[2] * r2, Q[3] * r0 + Q[4] * r1 + Q[5] * r2,
+                      Q[6] * r0 + Q[7] * r1 + Q[8] * r2)
+    W[row * _STRIDE + j] = sign * r0
+    W[(row + 1) * _STRIDE + j] = sign * r1
+    W[(row + 2) * _STRIDE + j] = sign * r2
+
+
+@njit(**_INLINE)
+def _transposed_apply(X, v):
+    """``X^T v`` of a row-major 3x3 tuple and a 3-tuple."""
+    return (X[0] * v[0] + X[3] * v[1] + X[6] * v[2], X[1] * v[0] + X[4] * v[1] + X[7] * v[2],
+            X[2] * v[0] + X[5] * v[1] + X[8] * v[2])
+
+
+@njit(**_OPTIONS)
+def _rates_pass(W, order, world, inverse):
+    """Rows ``_OUT``: the rates of every sample of the block (see :func:`cubic_rates`),
+    one branch-free loop along the block; row ``_SINGULAR`` marks the accepted samples
+    on the projection's singular set."""
+    rotate = world != inverse              # world (not inverted) or body (inverted): Q rate
+    sign = -1.0 if inverse else 1.0
+    for j in range(BLOCK):
+        Q = _row9(W, _X, j)
+        # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
+        T0 = _transposed_times(Q, _row9(W, _B0, j))
+        s0, s4, s8 = T0[0], T0[4], T0[8]
+        s1, s2, s5 = 0.5 * (T0[1] + T0[3]), 0.5 * (T0[2] + T0[6]), 0.5 * (T0[5] + T0[7])
+        S = (s0, s1, s2, s1, s4, s5, s2, s5, s8)
+        trace = s0 + s4 + s8
+        ma, mb, mc = trace - s0, trace - s4, trace - s8
+        md, me, mf = -s1, -s2, -s5
+        adjugate = (mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md,
+                    me * mf - mc * md, md * mf - mb * me, md * me - ma * mf)
+        det = ma * adjugate[0] + md * adjugate[3] + me * adjugate[4]
+        scale = max(abs(ma), abs(mb), abs(mc))
+        W[_SINGULAR * _STRIDE + j] = _pick((W[_ACCEPTED * _STRIDE + j] != 0.0)
+                                           & ~(det > 1e-13 * scale * scale * scale), 1.0, 0.0)
+        inverse_det = 1.0 / det
+        C1 = _transposed_times(Q, _row9(W, _B1, j))
+        w1 = _solve(adjugate, inverse_det, C1)
+        P1 = _hat(w1)
+        _write_rates(W, j, _OUT, Q, w1, 1.0, rotate, sign)
+        p0 = (W[_P * _STRIDE + j], W[(_P + 1) * _STRIDE + j], W[(_P + 2) * _STRIDE + j])
+        p1 = (W[_DP * _STRIDE + j], W[(_DP + 1) * _STRIDE + j], W[(_DP + 2) * _STRIDE + j])
+        q0 = _transposed_apply(Q, p0)
+        q1 = _transposed_apply(Q, p1)
+        for a in range(3):
+            # -Q^T p' - P1^T Q^T p (the inverse's translation rate), or p'
+            W[(_OUT + 3 + a) * _STRIDE + j] = -q1[a] - _transposed_apply(P1, q0)[a] if inverse else p1[a]
+        if order == 2:
+            # R = C2 + P1^T C1 - N S / 2, N = P1^T P1; P2 = hat(w2) - N / 2
+            N = _transposed_times(P1, P1)
+            PC = _transposed_times(P1, C1)
+            B2 = _row9(W, _B2, j)
+            C2 = _transposed_times(Q, B2)
+            T = (0.5 * C2[0] + PC[0] - 0.5 * (N[0] * S[0] + N[1] * S[3] + N[2] * S[6]),
+                 0.5 * C2[1] + PC[1] - 0.5 * (N[0] * S[1] + N[1] * S[4] + N[2] * S[7]),
+                 0.5 * C2[2] + PC[2] - 0.5 * (N[0] * S[2] + N[1] * S[5] + N[2] * S[8]),
+                 0.5 * C2[3] + PC[3] - 0.5 * (N[3] * S[0] + N[4] * S[3] + N[5] * S[6]),
+                 0.5 * C2[4] + PC[4] - 0.5 * (N[3] * S[1] + N[4] * S[4] + N[5] * S[7]),
+                 0.5 * C2[5] + PC[5] - 0.5 * (N[3] * S[2] + N[4] * S[5] + N[5] * S[8]),
+                 0.5 * C2[6] + PC[6] - 0.5 * (N[6] * S[0] + N[7] * S[3] + N[8] * S[6]),
+                 0.5 * C2[7] + PC[7] - 0.5 * (N[6] * S[1] + N[7] * S[4] + N[8] * S[7]),
+                 0.5 * C2[8] + PC[8] - 0.5 * (N[6] * S[2] + N[7] * S[5] + N[8] * S[8]))
+            w2 = _solve(adjugate, inverse_det, T)
+            _write_rates(W, j, _OUT + 6, Q, w2, 2.0, rotate, sign)
+            H = _hat(w2)
+            P2 = (H[0] - 0.5 * N[0], H[1] - 0.5 * N[1], H[2] - 0.5 * N[2], H[3] - 0.5 * N[3],
+                  H[4] - 0.5 * N[4], H[5] - 0.5 * N[5], H[6] - 0.5 * N[6], H[7] - 0.5 * N[7],
+                  H[8] - 0.5 * N[8])
+            p2 = (W[(_DP + 3) * _STRIDE + j], W[(_DP + 4) * _STRIDE + j], W[(_DP + 5) * _STRIDE + j])
+            q2 = _transposed_apply(Q, p2)
+            for a in range(3):
+                # -Q^T p'' - 2 P1^T Q^T p' - 2 P2^T Q^T p (the inverse's), or p''
+                inverted = -q2[a] - 2.0 * _transposed_apply(P1, q1)[a] - 2.0 * _transposed_apply(P2, q0)[a]
+                W[(_OUT + 9 + a) * _STRIDE + j] = inverted if inverse else p2[a]
+
+
+@njit(**_OPTIONS)
 def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     """Angular and linear rates of a projected piecewise cubic (see
     ``glinterp.curve_derivatives.ppoly_rates``, whose numpy path this follows).
@@ -431,112 +843,32 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     p'']``. ``rejected[i]`` is set where the Newton iteration did not accept
     the sample (the caller recomputes it). Returns the index of the first
     sample on the singular set of the projection (no derivative), or -1.
+
+    Per block: the jets of the 12 entries (vectorised passes), the Newton
+    projection of the rotation block, then the recursion of
+    :mod:`glinterp.polar_derivatives` for every sample in one branch-free loop.
     """
-    V = np.empty(_ROWS * _BLOCK)
-    ok = np.ones(_BLOCK, dtype=np.bool_)
-    segments = np.zeros(_BLOCK, dtype=np.int64)
-    B0, B1, B2 = np.empty(9), np.empty(9), np.empty(9)
-    Q, S, C1, C2, T, N, P1, P2 = (np.empty(9), np.empty(9), np.empty(9), np.empty(9), np.empty(9),
-                                  np.empty(9), np.empty(9), np.empty(9))
-    p = np.empty((3, 3))            # p, p', p''
-    q = np.empty((3, 3))            # Q^T p^(j)
-    w = np.empty((3, 3))            # w_1, w_2 (row 0 unused)
-    rate = np.empty(3)
-    k = 0
-    for start in range(0, t.size, _BLOCK):
-        m = min(_BLOCK, t.size - start)
-        for j in range(m):
-            k = _segment(breaks, t[start + j], k)
-            segments[j] = k
-            dt = t[start + j] - breaks[k]
-            for e in range(9):
-                V[(_X + e) * _BLOCK + j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt \
-                    + table[k, e, 3]
-        _polar_block(V, ok, m)
+    W = np.empty(_RATE_ROWS * _STRIDE)
+    segments = np.zeros(BLOCK, dtype=np.int64)
+    hint = 0
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
+        low, high = _block_segments(t, start, m, breaks, segments, W, hint)
+        hint = segments[m - 1]
+        _cubic_jet_rows(low, high, segments, breaks, table, W, order)
+        for e in range(9):
+            for j in range(BLOCK):
+                W[(_X + e) * _STRIDE + j] = W[(_B0 + e) * _STRIDE + j]
+        _polar_rows(W)
+        _rates_pass(W, order, world, inverse)
         for j in range(m):
             i = start + j
-            rejected[i] = not ok[j]
-            if not ok[j]:
-                continue
-            k = segments[j]
-            dt = t[i] - breaks[k]
-            for e in range(12):
-                c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-                value = ((c0 * dt + c1) * dt + c2) * dt + c3
-                first = (3.0 * c0 * dt + 2.0 * c1) * dt + c2
-                second = 6.0 * c0 * dt + 2.0 * c1
-                if e < 9:
-                    B0[e], B1[e], B2[e] = value, first, second
-                else:
-                    p[0, e - 9], p[1, e - 9], p[2, e - 9] = value, first, second
-            for e in range(9):
-                Q[e] = V[(_X + e) * _BLOCK + j]
-            # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
-            _tmul3(Q, B0, T)
-            for a in range(3):
-                for b in range(3):
-                    S[3 * a + b] = 0.5 * (T[3 * a + b] + T[3 * b + a])
-            trace = S[0] + S[4] + S[8]
-            ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
-            md, me, mf = -S[1], -S[2], -S[5]
-            adj0, adj1, adj2 = mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md
-            adj3, adj4, adj5 = me * mf - mc * md, md * mf - mb * me, md * me - ma * mf
-            det = ma * adj0 + md * adj3 + me * adj4
-            scale = max(abs(ma), abs(mb), abs(mc))
-            if not det > 1e-13 * scale ** 3:
+            rejected[i] = W[_ACCEPTED * _STRIDE + j] == 0.0
+            if W[_SINGULAR * _STRIDE + j] != 0.0:
                 return i
-            _tmul3(Q, B1, C1)
-            _tmul3(Q, B2, C2)
-            for e in range(9):
-                C2[e] *= 0.5
-            for level in range(1, order + 1):
-                if level == 1:
-                    for e in range(9):
-                        T[e] = C1[e]
-                else:
-                    _tmul3(P1, C1, T)                 # R = C2 + P1^T C1 - N S / 2, N = P1^T P1
-                    _tmul3(P1, P1, N)
-                    for a in range(3):
-                        for b in range(3):
-                            T[3 * a + b] += C2[3 * a + b] - 0.5 * (
-                                N[3 * a] * S[b] + N[3 * a + 1] * S[3 + b] + N[3 * a + 2] * S[6 + b])
-                x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]        # vee(R - R^T)
-                wx = (adj0 * x + adj3 * y + adj4 * z) / det
-                wy = (adj3 * x + adj1 * y + adj5 * z) / det
-                wz = (adj4 * x + adj5 * y + adj2 * z) / det
-                w[level, 0], w[level, 1], w[level, 2] = wx, wy, wz
-                P = P1 if level == 1 else P2
-                P[0], P[1], P[2] = 0.0, -wz, wy
-                P[3], P[4], P[5] = wz, 0.0, -wx
-                P[6], P[7], P[8] = -wy, wx, 0.0
-                if level == 2:
-                    for e in range(9):
-                        P2[e] -= 0.5 * N[e]
-            for level in range(1, order + 1):
-                factor = 1.0 if level == 1 else 2.0
-                out = out1 if level == 1 else out2
-                for a in range(3):
-                    rate[a] = factor * w[level, a]       # body rate of N
-                rotate = world != inverse               # world (not inverted) or body (inverted): Q rate
-                sign = -1.0 if inverse else 1.0
-                for a in range(3):
-                    value = rate[a]
-                    if rotate:
-                        value = Q[3 * a] * rate[0] + Q[3 * a + 1] * rate[1] + Q[3 * a + 2] * rate[2]
-                    out[i, a] = sign * value
-                if inverse:
-                    for r in range(level + 1):
-                        for a in range(3):
-                            q[r, a] = Q[a] * p[r, 0] + Q[3 + a] * p[r, 1] + Q[6 + a] * p[r, 2]
-                    for a in range(3):
-                        linear = -q[level, a]
-                        # - sum_j C(level, j) j! P_j^T q_(level - j)
-                        linear -= level * (P1[a] * q[level - 1, 0] + P1[3 + a] * q[level - 1, 1]
-                                           + P1[6 + a] * q[level - 1, 2])
-                        if level == 2:
-                            linear -= 2.0 * (P2[a] * q[0, 0] + P2[3 + a] * q[0, 1] + P2[6 + a] * q[0, 2])
-                        out[i, 3 + a] = linear
-                else:
-                    for a in range(3):
-                        out[i, 3 + a] = p[level, a]
+            for a in range(6):
+                out1[i, a] = W[(_OUT + a) * _STRIDE + j]
+            if order == 2:
+                for a in range(6):
+                    out2[i, a] = W[(_OUT + 6 + a) * _STRIDE + j]
     return -1

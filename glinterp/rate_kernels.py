@@ -50,14 +50,19 @@ except ImportError:        # importable (and its doctests run) without the extra
 
 from .kernels import BLOCK, polar_block
 
-__all__ = ["cubic_rates", "bezier_rates", "geodesic_rates", "rotation_vector_rates"]
+__all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
+
+# As glinterp/kernels.py: no division checks (error_model="numpy": IEEE results, not
+# ZeroDivisionError branches in every loop) and FMA contraction only (no reassociation).
+_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+_INLINE = dict(_OPTIONS, inline="always")
 
 # Below this determinant (relative to scale^3) tr(S) I - S is singular to working
 # precision: the numpy path's test (glinterp/polar_derivatives.py, _skew_solver).
 _SINGULAR = 1e-13
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_INLINE)
 def _segment(breaks, value, hint):
     """``searchsorted(breaks, value, side="right") - 1`` clipped to the segments; ``hint`` first."""
     last = breaks.size - 2
@@ -76,7 +81,7 @@ def _segment(breaks, value, hint):
 # The per-sample helpers take and return tuples of floats (values, not arrays): numba
 # keeps them in registers, with no reference counting per call.
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _tmul(X, Y):
     """``X^T Y`` for row-major 3x3 9-tuples."""
     return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
@@ -86,7 +91,7 @@ def _tmul(X, Y):
             X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _times(R, x, transpose):
     """``R x`` (``R^T x`` when ``transpose``): R a row-major 9-tuple, x a 3-tuple."""
     if transpose:
@@ -96,13 +101,13 @@ def _times(R, x, transpose):
             R[6] * x[0] + R[7] * x[1] + R[8] * x[2])
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _cross(a, b):
     """``a x b`` of 3-tuples."""
     return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _rate_rows(R, p, dp, ddp, w, alpha, world, inverse):
     """``([omega, v], [omega', p''])`` (two 6-tuples) from the pose ``(R, p)``, ``p'``, ``p''``
     and the body rate ``w`` and its derivative ``alpha`` (see the module notes)."""
@@ -124,7 +129,7 @@ def _rate_rows(R, p, dp, ddp, w, alpha, world, inverse):
              aq[2] - wwq[2] + 2.0 * wu[2] - z[2]))
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _skew_solve(adjugate, det, T):
     """``(tr(S) I - S)^{-1} vee(T - T^T)`` by the adjugate (a 6-tuple: 00, 11, 22, 01, 02, 12)."""
     x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
@@ -133,7 +138,7 @@ def _skew_solve(adjugate, det, T):
             (a4 * x + a5 * y + a2 * z) / det)
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _projection_rates(Q, B0, B1, B2, order):
     """``(ok, w, alpha)``: the body rate ``w = w_1`` and ``alpha = 2 w_2`` of the projection
     (polar factor ``Q``) of the ambient jet ``B0, B1, B2`` (9-tuples; ``alpha`` 0 for order
@@ -173,7 +178,7 @@ def _projection_rates(Q, B0, B1, B2, order):
     return True, w, (2.0 * w2[0], 2.0 * w2[1], 2.0 * w2[2])
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_INLINE)
 def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
     """Rows ``i`` of ``out1`` (``out2``) of the projected curve with polar factor ``Q`` and ambient
     jet ``rows`` (3, 12); False on the projection's singular set."""
@@ -196,7 +201,7 @@ def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def _bernstein(s, degree, factors, d, logarithmic, w):
     """Bernstein weights ``C(degree, j) s^j (1 - s)^(degree - j)`` into ``w[:degree + 1]``;
     ``factors[d]`` holds the binomials, or their logarithms when ``logarithmic``."""
@@ -223,7 +228,7 @@ def _bernstein(s, degree, factors, d, logarithmic, w):
         power *= r
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def bezier_rates(t, breaks, table, degrees, factors, logarithmic, order, world, inverse, out1, out2,
                  rejected):
     """Rates of a projected Bezier curve (``glinterp.curve_derivatives.bezier_rates``).
@@ -283,47 +288,7 @@ def bezier_rates(t, breaks, table, degrees, factors, logarithmic, order, world, 
     return -1
 
 
-@njit(cache=True, nogil=True)
-def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
-    """Rates of a projected piecewise cubic (``glinterp.curve_derivatives.ppoly_rates``).
-
-    ``table`` (S, 12, 4) (``ppoly_rate_table``): rows 0..8 the rotation block
-    times ``W``, 9..11 the translation, columns the coefficients of ``dt^3 ..
-    1``. Otherwise as :func:`bezier_rates`.
-    """
-    X = np.empty((9, BLOCK))
-    ok = np.ones(BLOCK, dtype=np.bool_)
-    segments = np.zeros(BLOCK, dtype=np.int64)
-    rows = np.empty((3, 12))
-    k = 0
-    for start in range(0, t.size, BLOCK):
-        m = min(BLOCK, t.size - start)
-        for j in range(m):
-            k = _segment(breaks, t[start + j], k)
-            segments[j] = k
-            dt = t[start + j] - breaks[k]
-            for e in range(9):
-                X[e, j] = ((table[k, e, 0] * dt + table[k, e, 1]) * dt + table[k, e, 2]) * dt + table[k, e, 3]
-        polar_block(X, ok, m)
-        for j in range(m):
-            i = start + j
-            rejected[i] = not ok[j]
-            if not ok[j]:
-                continue
-            k = segments[j]
-            dt = t[i] - breaks[k]
-            for e in range(12):
-                c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-                rows[0, e] = ((c0 * dt + c1) * dt + c2) * dt + c3
-                rows[1, e] = (3.0 * c0 * dt + 2.0 * c1) * dt + c2
-                rows[2, e] = 6.0 * c0 * dt + 2.0 * c1
-            Q = (X[0, j], X[1, j], X[2, j], X[3, j], X[4, j], X[5, j], X[6, j], X[7, j], X[8, j])
-            if not _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
-                return i
-    return -1
-
-
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1, out2):
     """Rates of the piecewise geodesic (``GeodesicCurve``'s layout).
 
@@ -355,51 +320,49 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
                 out2[i, a] = second[a]
 
 
-@njit(cache=True, nogil=True)
-def _series_or(s, s_small, series, row, closed):
-    """``series[row]`` (ascending powers of s, Horner) below ``s_small``, else ``closed``."""
-    if s >= s_small:
-        return closed
-    value = 0.0
-    for q in range(series.shape[1] - 1, -1, -1):
-        value = value * s + series[row, q]
-    return value
+@njit(**_OPTIONS)
+def _rotation_terms(r, s_small, series):
+    """``exp(hat(r))`` (row-major 9-tuple) and ``(b, c, db/ds, dc/ds)`` of ``J_r(r)``
+    (glinterp/min_acceleration.py), from one ``theta = |r|``, ``sin(theta)``, ``sin(theta / 2)``.
 
-
-@njit(cache=True, nogil=True)
-def _jacobian_coefficients(s, s_small, series):
-    """``(b, c, db/ds, dc/ds)`` of ``J_r`` at ``s = theta^2`` (glinterp/min_acceleration.py)."""
-    theta = np.sqrt(s) if s >= s_small else 1.0
-    sine = np.sin(theta)
-    half = np.sin(theta / 2)
-    versine = 2 * half * half
-    return (_series_or(s, s_small, series, 0, versine / theta ** 2),
-            _series_or(s, s_small, series, 1, (theta - sine) / theta ** 3),
-            _series_or(s, s_small, series, 2, (theta * sine - 2 * versine) / (2 * theta ** 4)),
-            _series_or(s, s_small, series, 3, (versine * theta - 3 * (theta - sine)) / (2 * theta ** 5)))
-
-
-@njit(cache=True, nogil=True)
-def _exp_hat(r):
-    """``exp(hat(r))`` as a row-major 9-tuple: ``(1 - B s) I + B r r^T + A hat(r)``, ``A = sin(theta)
-    / theta``, ``B = (sin(theta / 2) / (theta / 2))^2 / 2`` (no cancellation; exact at 0)."""
+    ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = theta^2``, ``A =
+    sin(theta) / theta``, ``B = (sin(theta / 2) / (theta / 2))^2 / 2`` (no cancellation;
+    exact at 0); ``b = (1 - cos theta) / s = B``, ``c = (theta - sin theta) / theta^3``
+    and their s-derivatives in closed form, or their Taylor series below ``s_small``.
+    """
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     theta = np.sqrt(s)
     if theta == 0.0:
         A = 1.0
-        half = 1.0
+        B = 0.5
+        sine = 0.0
+        versine = 0.0
     else:
-        A = np.sin(theta) / theta
-        half = np.sin(0.5 * theta) / (0.5 * theta)
-    B = 0.5 * half * half
+        sine = np.sin(theta)
+        half = np.sin(0.5 * theta)
+        A = sine / theta
+        ratio = half / (0.5 * theta)
+        B = 0.5 * ratio * ratio
+        versine = 2.0 * half * half
     diagonal = 1.0 - B * s
     xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
-    return (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
-            xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
-            xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
+    E = (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
+         xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
+         xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
+    if s < s_small:
+        b, c, db, dc = series[0, -1], series[1, -1], series[2, -1], series[3, -1]
+        for q in range(series.shape[1] - 2, -1, -1):
+            b = b * s + series[0, q]
+            c = c * s + series[1, q]
+            db = db * s + series[2, q]
+            dc = dc * s + series[3, q]
+        return E, (b, c, db, dc)
+    theta3 = s * theta
+    return E, (versine / s, (theta - sine) / theta3, (theta * sine - 2.0 * versine) / (2.0 * s * s),
+               (versine * theta - 3.0 * (theta - sine)) / (2.0 * s * theta3))
 
 
-@njit(cache=True, nogil=True)
+@njit(**_OPTIONS)
 def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inverse, out1, out2):
     """Rates of the minimum-acceleration curve ``R_k exp(hat(r(dt)))`` with a cubic translation.
 
@@ -432,13 +395,11 @@ def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inver
             jet[5, a] = table[k, base + 3] * 6.0 * dt + table[k, base + 2] * 2.0
         r, dr, ddr = (jet[0, 0], jet[0, 1], jet[0, 2]), (jet[1, 0], jet[1, 1], jet[1, 2]), \
             (jet[2, 0], jet[2, 1], jet[2, 2])
-        E = _exp_hat(r)
+        E, (b, c, db, dc) = _rotation_terms(r, s_small, series)
         Rk = (table[k, 0], table[k, 3], table[k, 6], table[k, 1], table[k, 4], table[k, 7], table[k, 2],
               table[k, 5], table[k, 8])           # R_k^T, so that _tmul gives R_k E
         R = _tmul(Rk, E)
-        s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
         ds = 2 * (r[0] * dr[0] + r[1] * dr[1] + r[2] * dr[2])
-        b, c, db, dc = _jacobian_coefficients(s, s_small, series)
         db, dc = db * ds, dc * ds
         r_dr = _cross(r, dr)
         r_r_dr = _cross(r, r_dr)
