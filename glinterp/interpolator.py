@@ -1387,7 +1387,8 @@ def _curve_rates(curve, t, order, frame, workers=1):
     # The compiled kernels compute each sample alone; the numpy path per chunk of
     # RATE_CHUNK (glinterp/parallel.py: pieces then start on chunk boundaries).
     chunk = None if backend() == "numba" else RATE_CHUNK
-    rates = rates_parallel(rates, np.ascontiguousarray(t, dtype=np.float64), workers, chunk=chunk)[order - 1]
+    t = np.ascontiguousarray(t, dtype=np.float64)
+    rates = rates_parallel(rates, t, order, workers, chunk=chunk)[order - 1]
     if not np.isfinite(rates).all():
         where = float(t[np.flatnonzero(~np.isfinite(rates).all(axis=1))[0]])
         raise GlinterpError(f"the derivative at t = {where!r} is not finite: the curve passes "

@@ -165,14 +165,16 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
         future.result()
 
 
-def rates_parallel(rates, t: np.ndarray, workers: int, *, chunk: int | None) -> list:
+def rates_parallel(rates, t: np.ndarray, count: int, workers: int, *, chunk: int | None) -> list:
     """``rates(t)`` (a list of (n, 6) arrays), cut into pieces computed on ``workers`` threads.
 
     Parameters
     ----------
     rates : callable
-        ``rates(t_piece) -> [array (m, 6), ...]``, a curve's derivative path.
+        ``rates(t_piece) -> [array (m, 6), ...]`` (``count`` arrays), a curve's derivative path.
     t : ndarray, shape (n,), float64
+    count : int
+        How many arrays ``rates`` returns (the derivative order).
     workers : int
         Validated thread count (:func:`as_workers`).
     chunk : int or None
@@ -200,15 +202,15 @@ def rates_parallel(rates, t: np.ndarray, workers: int, *, chunk: int | None) -> 
     >>> from glinterp import rotation
     >>> curve = GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
     >>> t = np.linspace(0.0, 1.0, 20000)
-    >>> one = rates_parallel(lambda x: curve.rates(x, 1), t, 1, chunk=None)
-    >>> two = rates_parallel(lambda x: curve.rates(x, 1), t, 2, chunk=None)
+    >>> one = rates_parallel(lambda x: curve.rates(x, 1), t, 1, 1, chunk=None)
+    >>> two = rates_parallel(lambda x: curve.rates(x, 1), t, 1, 2, chunk=None)
     >>> bool(np.array_equal(one[0], two[0]))
     True
     """
     n = t.size
     if chunk is not None and n > chunk and not np.all(t[1:] >= t[:-1]):
         order = np.argsort(t, kind="stable")
-        sorted_rates = rates_parallel(rates, t[order], workers, chunk=chunk)
+        sorted_rates = rates_parallel(rates, t[order], count, workers, chunk=chunk)
         out = [np.empty_like(values) for values in sorted_rates]
         for target, values in zip(out, sorted_rates):
             target[order] = values
@@ -219,7 +221,13 @@ def rates_parallel(rates, t: np.ndarray, workers: int, *, chunk: int | None) -> 
     if pieces <= 1:
         return rates(t)
     bounds = [min(n, step * (steps * p // pieces)) for p in range(pieces + 1)]
+    out = [np.empty((n, 6)) for _ in range(count)]
+
+    def piece(p):                 # each thread copies its own piece into place
+        lo, hi = bounds[p], bounds[p + 1]
+        for target, values in zip(out, rates(t[lo:hi])):
+            target[lo:hi] = values
     pool = _pool(pieces)
-    futures = [pool.submit(rates, t[bounds[p]:bounds[p + 1]]) for p in range(pieces)]
-    results = [future.result() for future in futures]
-    return [np.concatenate(parts) for parts in zip(*results)]
+    for future in [pool.submit(piece, p) for p in range(pieces)]:
+        future.result()
+    return out

@@ -100,7 +100,8 @@ def test_compiled_rates_agree_with_the_numpy_path(method, inverse, closed, frame
     rng = np.random.default_rng(2)
     lo, hi = interp.domain
     t = np.concatenate([rng.uniform(lo, hi, 3000), np.linspace(lo, hi, 1001),
-                        np.repeat(rng.uniform(lo, hi, 5), 20), interp.times[(interp.times >= lo) & (interp.times <= hi)]])
+                        np.repeat(rng.uniform(lo, hi, 5), 20), 
+                        interp.times[(interp.times >= lo) & (interp.times <= hi)]])
     for order in (1, 2):
         reference = under("numpy", interp, t, order=order, frame=frame)
         assert_close(under("numba", interp, t, order=order, frame=frame), reference, TOL)
