@@ -75,6 +75,8 @@ import warnings
 import numpy as np
 
 from ._checks import as_float_array, as_scalar
+from .backends import backend
+from .curve_derivatives import check_rate_arguments, jet_rates
 from .errors import GlinterpError, ProjectionWarning
 from .lie import so3_exp, so3_log
 from .projection import project_so3
@@ -119,6 +121,9 @@ _C_SERIES = [1 / 6, -1 / 120, 1 / 5040, -1 / 362880, 1 / 39916800, -1 / 62270208
 _DB_SERIES = [k * c for k, c in enumerate(_B_SERIES)][1:]
 _DC_SERIES = [k * c for k, c in enumerate(_C_SERIES)][1:]
 _D_SERIES = [1 / 12, 1 / 720, 1 / 30240, 1 / 1209600, 1 / 47900160]
+# b, c, db/ds, dc/ds zero-padded to one length, for the compiled rates (glinterp/rate_kernels.py).
+_SERIES = np.array([series + [0.0] * (len(_B_SERIES) - len(series))
+                    for series in (_B_SERIES, _C_SERIES, _DB_SERIES, _DC_SERIES)])
 
 
 class MinAccelerationCurve:
@@ -229,6 +234,7 @@ class MinAccelerationCurve:
         # The same table for the compiled kernel (glinterp/kernels.py): (P, 36, 1).
         self._kernel = (KERNEL_ROTATION_VECTOR, np.ascontiguousarray(self.breaks, dtype=np.float64),
                         np.ascontiguousarray(self._table.T[:, :, None]), np.zeros(1))
+        self._rate_table = np.ascontiguousarray(self._table.T)        # (P, 36), for the rates kernel
 
     # ------------------------------------------------------------------
     # Build
@@ -414,6 +420,56 @@ class MinAccelerationCurve:
             ddM[:, :3, 3] = _horner(pc[:, 2:] * np.array([2.0, 6.0])[None, :, None], dt).T
             result.append(ddM)
         return result
+
+    def rates(self, t, order, *, frame="world", inverse=False):
+        """Angular and linear velocity (and acceleration) at ``t``, analytic.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+        order : {1, 2}
+        frame : {"world", "body"}
+        inverse : bool
+            The rates of the inverse poses (``interpolate_inverse``).
+
+        Returns
+        -------
+        list of ndarray, each shape (n, 6)
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``: under
+            the ``"numba"`` backend the compiled kernel
+            (glinterp/rate_kernels.py: body ``omega = J_r(r) r'``, ``d omega/dt
+            = J_r(r) r'' + (dJ_r/dt) r'`` per sample), otherwise
+            :func:`glinterp.curve_derivatives.jet_rates` of :meth:`derivatives`.
+
+        Raises
+        ------
+        TypeError
+            ``order`` not an int, ``frame`` not a str, ``inverse`` not a bool.
+        GlinterpError
+            ``order`` not 1 or 2, ``frame`` not "world" or "body".
+
+        Examples
+        --------
+        The paper's keys turn about x at a constant rate, one turn per unit of time:
+
+        >>> import numpy as np
+        >>> from glinterp import PAPER_MATRICES
+        >>> curve = MinAccelerationCurve(np.linspace(0.0, 1.0, 4), PAPER_MATRICES)
+        >>> omega = curve.rates(np.array([0.5]), 1)[0][0, :3]
+        >>> (omega / (2 * np.pi)).round(6).tolist()
+        [1.0, 0.0, 0.0]
+        """
+        check_rate_arguments(order, frame, inverse)
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        if backend() != "numba":
+            return jet_rates(self.derivatives, t, order, frame, bool(inverse))
+        from . import rate_kernels
+        if self.period is not None:          # as _lookup
+            t = self.domain[0] + np.mod(t - self.domain[0], self.period - self.domain[0])
+        out = [np.empty((t.size, 6)) for _ in range(order)]
+        rate_kernels.rotation_vector_rates(np.ascontiguousarray(t), self._kernel[1], self._rate_table, _SERIES,
+                                           _TAYLOR_S, order, frame == "world", bool(inverse), out[0], out[-1])
+        return out
 
 
 # --------------------------------------------------------------------------

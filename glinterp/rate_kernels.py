@@ -1,0 +1,422 @@
+"""Compiled order-1 and order-2 rates of every curve kind (numba, the ``fast`` extra).
+
+Imported lazily, on the first derivative evaluated under the ``"numba"``
+backend (:mod:`glinterp.backends`), never by ``import glinterp``; importable
+without numba (its kernels are then plain Python, and never selected).
+Every kernel is compiled with ``cache=True`` and releases the GIL
+(``nogil``), so :func:`glinterp.parallel.rates_parallel` runs pieces of one
+call on several threads. A sample's result depends on that sample only
+(never on its neighbours, sorted or not, or on the pieces).
+
+Each kernel follows a numpy path, which stays the reference and the fallback:
+
+* :func:`bezier_rates`: a projected Bezier curve
+  (``glinterp.curve_derivatives.bezier_rates``; the projected piecewise
+  cubics have ``glinterp.kernels.cubic_rates``, the same recursion). Per block of
+  :data:`glinterp.kernels.BLOCK` samples: the ambient jet (the rotation block
+  times ``W`` and the translation, with their first two derivatives), the
+  rotation factors by :func:`glinterp.kernels.polar_block` (the Newton
+  iteration of order-0 sampling; a sample it rejects is flagged and the
+  caller recomputes it by the exact SVD path), then the projection's Taylor
+  recursion of :mod:`glinterp.polar_derivatives`:
+  ``w_k = (tr(S) I - S)^{-1} vee(R_k - R_k^T)`` with ``S = sym(Q^T B)``; the
+  body angular velocity is ``w_1``, its derivative ``2 w_2``.
+* :func:`geodesic_rates`: the piecewise geodesic
+  (``glinterp.geodesic.GeodesicCurve.rates``): constant body rate
+  ``log(R_k^T R_{k+1}) / h_k`` and translation velocity per segment.
+* :func:`rotation_vector_rates`: the minimum-acceleration curve
+  ``R_k exp(hat(r(dt)))`` (``glinterp.min_acceleration``): body velocity
+  ``J_r(r) r'`` and acceleration ``J_r(r) r'' + (dJ_r/dt) r'`` (Sola et al.,
+  "A micro Lie theory for state estimation in robotics", 2018, eqs. 143-144),
+  Taylor series in ``s = |r|^2`` below ``s_small`` where the closed forms
+  cancel.
+
+All three write through :func:`_rate_rows`: from the pose ``(R, p)``, ``p'``,
+``p''``, the body rate ``w`` and its derivative ``alpha``, the world rates
+``R w``, ``R alpha`` or the body ones, and for the inverse poses
+``[[R^T, -R^T p], [0, 1]]`` (``interpolate_inverse``): world ``-w``, body
+``-R w``, ``v = w x q - u`` and ``a = alpha x q - w x (w x q) + 2 w x u - R^T
+p''`` with ``q = R^T p``, ``u = R^T p'`` (differentiate ``-R^T p`` with
+``R' = R hat(w)``).
+"""
+
+import numpy as np
+
+try:
+    from numba import njit
+except ImportError:        # importable (and its doctests run) without the extra;
+    def njit(*args, **options):   # backends.backend() never selects it then
+        return args[0] if args and callable(args[0]) else (lambda function: function)
+
+from .kernels import BLOCK, polar_block
+
+__all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
+
+# As glinterp/kernels.py: no division checks (error_model="numpy": IEEE results, not
+# ZeroDivisionError branches in every loop) and FMA contraction only (no reassociation).
+_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+_INLINE = dict(_OPTIONS, inline="always")
+
+# Below this determinant (relative to scale^3) tr(S) I - S is singular to working
+# precision: the numpy path's test (glinterp/polar_derivatives.py, _skew_solver).
+_SINGULAR = 1e-13
+
+
+@njit(**_INLINE)
+def _segment(breaks, value, hint):
+    """``searchsorted(breaks, value, side="right") - 1`` clipped to the segments; ``hint`` first."""
+    last = breaks.size - 2
+    if breaks[hint] <= value and (hint == last or value < breaks[hint + 1]):
+        return hint
+    lo, hi = 0, breaks.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if breaks[mid] <= value:
+            lo = mid + 1
+        else:
+            hi = mid
+    return min(max(lo - 1, 0), last)
+
+
+# The per-sample helpers take and return tuples of floats (values, not arrays): numba
+# keeps them in registers, with no reference counting per call.
+
+@njit(**_OPTIONS)
+def _tmul(X, Y):
+    """``X^T Y`` for row-major 3x3 9-tuples."""
+    return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
+            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8], X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6],
+            X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7], X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
+            X[2] * Y[0] + X[5] * Y[3] + X[8] * Y[6], X[2] * Y[1] + X[5] * Y[4] + X[8] * Y[7],
+            X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
+
+
+@njit(**_OPTIONS)
+def _times(R, x, transpose):
+    """``R x`` (``R^T x`` when ``transpose``): R a row-major 9-tuple, x a 3-tuple."""
+    if transpose:
+        return (R[0] * x[0] + R[3] * x[1] + R[6] * x[2], R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
+                R[2] * x[0] + R[5] * x[1] + R[8] * x[2])
+    return (R[0] * x[0] + R[1] * x[1] + R[2] * x[2], R[3] * x[0] + R[4] * x[1] + R[5] * x[2],
+            R[6] * x[0] + R[7] * x[1] + R[8] * x[2])
+
+
+@njit(**_OPTIONS)
+def _cross(a, b):
+    """``a x b`` of 3-tuples."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+@njit(**_OPTIONS)
+def _rate_rows(R, p, dp, ddp, w, alpha, world, inverse):
+    """``([omega, v], [omega', p''])`` (two 6-tuples) from the pose ``(R, p)``, ``p'``, ``p''``
+    and the body rate ``w`` and its derivative ``alpha`` (see the module notes)."""
+    if not inverse:
+        x = _times(R, w, False) if world else w
+        y = _times(R, alpha, False) if world else alpha
+        return ((x[0], x[1], x[2], dp[0], dp[1], dp[2]), (y[0], y[1], y[2], ddp[0], ddp[1], ddp[2]))
+    q = _times(R, p, True)                  # R^T p
+    u = _times(R, dp, True)                 # R^T p'
+    z = _times(R, ddp, True)                # R^T p''
+    wq = _cross(w, q)
+    x = w if world else _times(R, w, False)
+    y = alpha if world else _times(R, alpha, False)
+    aq = _cross(alpha, q)
+    wwq = _cross(w, wq)
+    wu = _cross(w, u)
+    return ((-x[0], -x[1], -x[2], wq[0] - u[0], wq[1] - u[1], wq[2] - u[2]),
+            (-y[0], -y[1], -y[2], aq[0] - wwq[0] + 2.0 * wu[0] - z[0], aq[1] - wwq[1] + 2.0 * wu[1] - z[1],
+             aq[2] - wwq[2] + 2.0 * wu[2] - z[2]))
+
+
+@njit(**_OPTIONS)
+def _skew_solve(adjugate, det, T):
+    """``(tr(S) I - S)^{-1} vee(T - T^T)`` by the adjugate (a 6-tuple: 00, 11, 22, 01, 02, 12)."""
+    x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
+    a0, a1, a2, a3, a4, a5 = adjugate
+    return ((a0 * x + a3 * y + a4 * z) / det, (a3 * x + a1 * y + a5 * z) / det,
+            (a4 * x + a5 * y + a2 * z) / det)
+
+
+@njit(**_OPTIONS)
+def _projection_rates(Q, B0, B1, B2, order):
+    """``(ok, w, alpha)``: the body rate ``w = w_1`` and ``alpha = 2 w_2`` of the projection
+    (polar factor ``Q``) of the ambient jet ``B0, B1, B2`` (9-tuples; ``alpha`` 0 for order
+    1); ``ok`` False where ``tr(S) I - S`` is singular."""
+    T = _tmul(Q, B0)
+    S = (T[0], 0.5 * (T[1] + T[3]), 0.5 * (T[2] + T[6]), 0.5 * (T[3] + T[1]), T[4], 0.5 * (T[5] + T[7]),
+         0.5 * (T[6] + T[2]), 0.5 * (T[7] + T[5]), T[8])
+    trace = S[0] + S[4] + S[8]
+    ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
+    md, me, mf = -S[1], -S[2], -S[5]
+    adjugate = (mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md,
+                me * mf - mc * md, md * mf - mb * me, md * me - ma * mf)
+    det = ma * adjugate[0] + md * adjugate[3] + me * adjugate[4]
+    scale = max(abs(ma), abs(mb), abs(mc))
+    zero = (0.0, 0.0, 0.0)
+    if not det > _SINGULAR * scale ** 3:
+        return False, zero, zero
+    C1 = _tmul(Q, B1)
+    w = _skew_solve(adjugate, det, C1)
+    if order < 2:
+        return True, w, zero
+    C2 = _tmul(Q, B2)
+    P1 = (0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+    PC = _tmul(P1, C1)
+    N = _tmul(P1, P1)
+    # R_2 = C_2 / 2 + P_1^T C_1 - N S / 2 (C_2 = Q^T B''), N = P_1^T P_1
+    R2 = (0.5 * C2[0] + PC[0] - 0.5 * (N[0] * S[0] + N[1] * S[3] + N[2] * S[6]),
+          0.5 * C2[1] + PC[1] - 0.5 * (N[0] * S[1] + N[1] * S[4] + N[2] * S[7]),
+          0.5 * C2[2] + PC[2] - 0.5 * (N[0] * S[2] + N[1] * S[5] + N[2] * S[8]),
+          0.5 * C2[3] + PC[3] - 0.5 * (N[3] * S[0] + N[4] * S[3] + N[5] * S[6]),
+          0.5 * C2[4] + PC[4] - 0.5 * (N[3] * S[1] + N[4] * S[4] + N[5] * S[7]),
+          0.5 * C2[5] + PC[5] - 0.5 * (N[3] * S[2] + N[4] * S[5] + N[5] * S[8]),
+          0.5 * C2[6] + PC[6] - 0.5 * (N[6] * S[0] + N[7] * S[3] + N[8] * S[6]),
+          0.5 * C2[7] + PC[7] - 0.5 * (N[6] * S[1] + N[7] * S[4] + N[8] * S[7]),
+          0.5 * C2[8] + PC[8] - 0.5 * (N[6] * S[2] + N[7] * S[5] + N[8] * S[8]))
+    w2 = _skew_solve(adjugate, det, R2)
+    return True, w, (2.0 * w2[0], 2.0 * w2[1], 2.0 * w2[2])
+
+
+@njit(**_INLINE)
+def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
+    """Rows ``i`` of ``out1`` (``out2``) of the projected curve with polar factor ``Q`` and ambient
+    jet ``rows`` (3, 12); False on the projection's singular set."""
+    B0 = (rows[0, 0], rows[0, 1], rows[0, 2], rows[0, 3], rows[0, 4], rows[0, 5], rows[0, 6], rows[0, 7],
+          rows[0, 8])
+    B1 = (rows[1, 0], rows[1, 1], rows[1, 2], rows[1, 3], rows[1, 4], rows[1, 5], rows[1, 6], rows[1, 7],
+          rows[1, 8])
+    B2 = (rows[2, 0], rows[2, 1], rows[2, 2], rows[2, 3], rows[2, 4], rows[2, 5], rows[2, 6], rows[2, 7],
+          rows[2, 8])
+    fine, w, alpha = _projection_rates(Q, B0, B1, B2, order)
+    if not fine:
+        return False
+    first, second = _rate_rows(Q, (rows[0, 9], rows[0, 10], rows[0, 11]), (rows[1, 9], rows[1, 10], rows[1, 11]),
+                               (rows[2, 9], rows[2, 10], rows[2, 11]), w, alpha, world, inverse)
+    for a in range(6):
+        out1[i, a] = first[a]
+    if order == 2:
+        for a in range(6):
+            out2[i, a] = second[a]
+    return True
+
+
+@njit(**_OPTIONS)
+def _bernstein(s, degree, factors, d, logarithmic, w):
+    """Bernstein weights ``C(degree, j) s^j (1 - s)^(degree - j)`` into ``w[:degree + 1]``;
+    ``factors[d]`` holds the binomials, or their logarithms when ``logarithmic``."""
+    count = degree + 1
+    if logarithmic:
+        log_s = np.log(s)
+        log_r = np.log1p(-s)
+        for j in range(count):
+            value = factors[d, j]
+            if j > 0:
+                value += j * log_s
+            if degree - j > 0:
+                value += (degree - j) * log_r
+            w[j] = np.exp(value)
+        return
+    r = 1.0 - s
+    power = 1.0
+    for j in range(count):
+        w[j] = power
+        power *= s
+    power = 1.0
+    for j in range(count - 1, -1, -1):
+        w[j] *= power * factors[d, j]
+        power *= r
+
+
+@njit(**_OPTIONS)
+def bezier_rates(t, breaks, table, degrees, factors, logarithmic, order, world, inverse, out1, out2,
+                 rejected):
+    """Rates of a projected Bezier curve (``glinterp.curve_derivatives.bezier_rates``).
+
+    ``t`` (n,); ``order`` 1 or 2; ``out1`` (and ``out2`` for order 2) (n, 6)
+    receive ``[omega, v]`` and ``[omega', p'']``. ``breaks`` the domain (2,);
+    ``table`` (3, 12, K): derivative ``d``'s control points, rows 0..8 the
+    rotation block times ``W``, 9..11 the translation, of degree
+    ``degrees[d]``, with the binomials ``factors[d]`` (or their logarithms
+    where ``logarithmic[d]``). ``rejected[i]`` is set where the
+    Newton iteration did not accept sample ``i`` (recompute it). Returns the
+    index of the first sample on the projection's singular set, or -1.
+    """
+    X = np.empty((9, BLOCK))
+    ok = np.ones(BLOCK, dtype=np.bool_)
+    weights = np.empty(table.shape[2])
+    rows = np.zeros((3, 12))
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
+        for j in range(m):
+            s = min(max((t[start + j] - breaks[0]) / (breaks[1] - breaks[0]), 0.0), 1.0)
+            _bernstein(s, degrees[0], factors, 0, logarithmic[0], weights)
+            for e in range(9):
+                total = 0.0
+                for c in range(degrees[0] + 1):
+                    total += table[0, e, c] * weights[c]
+                X[e, j] = total
+        polar_block(X, ok, m)
+        for j in range(m):
+            i = start + j
+            rejected[i] = not ok[j]
+            if not ok[j]:
+                continue
+            s = min(max((t[i] - breaks[0]) / (breaks[1] - breaks[0]), 0.0), 1.0)
+            # The weights of the highest derivative's degree, then each lower order's by raising
+            # the degree (w_j <- (1 - s) w_j + s w_(j-1)), as de Casteljau's algorithm does.
+            degree = degrees[order]
+            _bernstein(s, degree, factors, order, logarithmic[order], weights)
+            for d in range(order, -1, -1):
+                if logarithmic[d]:
+                    degree = degrees[d]
+                    _bernstein(s, degree, factors, d, True, weights)
+                while degree < degrees[d]:
+                    degree += 1
+                    weights[degree] = s * weights[degree - 1]
+                    for c in range(degree - 1, 0, -1):
+                        weights[c] = (1.0 - s) * weights[c] + s * weights[c - 1]
+                    weights[0] *= 1.0 - s
+                for e in range(12):
+                    total = 0.0
+                    for c in range(degree + 1):
+                        total += table[d, e, c] * weights[c]
+                    rows[d, e] = total
+            Q = (X[0, j], X[1, j], X[2, j], X[3, j], X[4, j], X[5, j], X[6, j], X[7, j], X[8, j])
+            if not _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
+                return i
+    return -1
+
+
+@njit(**_OPTIONS)
+def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1, out2):
+    """Rates of the piecewise geodesic (``GeodesicCurve``'s layout).
+
+    ``table`` (S, 12, 4): rows 0..2 the translation, 3..11 the rotation
+    entries, on the basis ``[1, sin(u theta), 1 - cos(u theta), u]``;
+    ``angles`` (S,) ``theta_k``; ``omegas`` (S, 3) ``log(R_k^T R_{k+1})``.
+    """
+    rows = np.empty(12)
+    zero = (0.0, 0.0, 0.0)          # p'' and the body acceleration: constant rates per segment
+    k = 0
+    for i in range(t.size):
+        k = _segment(breaks, t[i], k)
+        h = breaks[k + 1] - breaks[k]
+        u = (t[i] - breaks[k]) / h
+        phi = u * angles[k]
+        sine = np.sin(phi)
+        half = np.sin(0.5 * phi)
+        versine = 2.0 * half * half
+        for e in range(12):
+            rows[e] = table[k, e, 0] + table[k, e, 1] * sine + table[k, e, 2] * versine + table[k, e, 3] * u
+        R = (rows[3], rows[4], rows[5], rows[6], rows[7], rows[8], rows[9], rows[10], rows[11])
+        dp = (table[k, 0, 3] / h, table[k, 1, 3] / h, table[k, 2, 3] / h)
+        w = (omegas[k, 0] / h, omegas[k, 1] / h, omegas[k, 2] / h)
+        first, second = _rate_rows(R, (rows[0], rows[1], rows[2]), dp, zero, w, zero, world, inverse)
+        for a in range(6):
+            out1[i, a] = first[a]
+        if order == 2:
+            for a in range(6):
+                out2[i, a] = second[a]
+
+
+@njit(**_OPTIONS)
+def _rotation_terms(r, s_small, series):
+    """``exp(hat(r))`` (row-major 9-tuple) and ``(b, c, db/ds, dc/ds)`` of ``J_r(r)``
+    (glinterp/min_acceleration.py), from one ``theta = |r|``, ``sin(theta)``, ``sin(theta / 2)``.
+
+    ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = theta^2``, ``A =
+    sin(theta) / theta``, ``B = (sin(theta / 2) / (theta / 2))^2 / 2`` (no cancellation;
+    exact at 0); ``b = (1 - cos theta) / s = B``, ``c = (theta - sin theta) / theta^3``
+    and their s-derivatives in closed form, or their Taylor series below ``s_small``.
+    """
+    s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    theta = np.sqrt(s)
+    if theta == 0.0:
+        A = 1.0
+        B = 0.5
+        sine = 0.0
+        versine = 0.0
+    else:
+        sine = np.sin(theta)
+        half = np.sin(0.5 * theta)
+        A = sine / theta
+        ratio = half / (0.5 * theta)
+        B = 0.5 * ratio * ratio
+        versine = 2.0 * half * half
+    diagonal = 1.0 - B * s
+    xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
+    E = (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
+         xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
+         xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
+    if s < s_small:
+        b, c, db, dc = series[0, -1], series[1, -1], series[2, -1], series[3, -1]
+        for q in range(series.shape[1] - 2, -1, -1):
+            b = b * s + series[0, q]
+            c = c * s + series[1, q]
+            db = db * s + series[2, q]
+            dc = dc * s + series[3, q]
+        return E, (b, c, db, dc)
+    theta3 = s * theta
+    return E, (versine / s, (theta - sine) / theta3, (theta * sine - 2.0 * versine) / (2.0 * s * s),
+               (versine * theta - 3.0 * (theta - sine)) / (2.0 * s * theta3))
+
+
+@njit(**_OPTIONS)
+def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inverse, out1, out2):
+    """Rates of the minimum-acceleration curve ``R_k exp(hat(r(dt)))`` with a cubic translation.
+
+    ``t`` already wrapped into a closed loop's period; ``table`` (P, 36):
+    ``R_k`` (9), the coefficients of ``dt^1 .. dt^5`` of ``r`` (3 x 5), of
+    ``dt^0 .. dt^3`` of ``p`` (3 x 4); ``series`` (4, L): the Taylor series
+    in ``s`` of ``b, c, db/ds, dc/ds`` (ascending, zero-padded), used below
+    ``s_small``.
+    """
+    jet = np.empty((6, 3))            # r, r', r'', p, p', p''
+    k = 0
+    for i in range(t.size):
+        k = _segment(breaks, t[i], k)
+        dt = t[i] - breaks[k]
+        for a in range(3):
+            base = 9 + 5 * a            # r = sum_q c_q dt^(q + 1), Horner as the numpy path
+            value = table[k, base + 4]
+            first = table[k, base + 4] * 5.0
+            second = table[k, base + 4] * 5.0 * 4.0
+            for q in range(3, -1, -1):
+                value = value * dt + table[k, base + q]
+                first = first * dt + table[k, base + q] * (q + 1.0)
+                if q >= 1:
+                    second = second * dt + table[k, base + q] * (q + 1.0) * q
+            jet[0, a], jet[1, a], jet[2, a] = value * dt, first, second
+            base = 24 + 4 * a
+            jet[3, a] = ((table[k, base + 3] * dt + table[k, base + 2]) * dt + table[k, base + 1]) * dt \
+                + table[k, base]
+            jet[4, a] = (table[k, base + 3] * 3.0 * dt + table[k, base + 2] * 2.0) * dt + table[k, base + 1]
+            jet[5, a] = table[k, base + 3] * 6.0 * dt + table[k, base + 2] * 2.0
+        r, dr, ddr = (jet[0, 0], jet[0, 1], jet[0, 2]), (jet[1, 0], jet[1, 1], jet[1, 2]), \
+            (jet[2, 0], jet[2, 1], jet[2, 2])
+        E, (b, c, db, dc) = _rotation_terms(r, s_small, series)
+        Rk = (table[k, 0], table[k, 3], table[k, 6], table[k, 1], table[k, 4], table[k, 7], table[k, 2],
+              table[k, 5], table[k, 8])           # R_k^T, so that _tmul gives R_k E
+        R = _tmul(Rk, E)
+        ds = 2 * (r[0] * dr[0] + r[1] * dr[1] + r[2] * dr[2])
+        db, dc = db * ds, dc * ds
+        r_dr = _cross(r, dr)
+        r_r_dr = _cross(r, r_dr)
+        w = (dr[0] - b * r_dr[0] + c * r_r_dr[0], dr[1] - b * r_dr[1] + c * r_r_dr[1],
+             dr[2] - b * r_dr[2] + c * r_r_dr[2])
+        alpha = (0.0, 0.0, 0.0)
+        if order == 2:
+            r_ddr = _cross(r, ddr)
+            r_r_ddr = _cross(r, r_ddr)
+            dr_r_dr = _cross(dr, r_dr)
+            alpha = (ddr[0] - b * r_ddr[0] + c * r_r_ddr[0] - db * r_dr[0] + dc * r_r_dr[0] + c * dr_r_dr[0],
+                     ddr[1] - b * r_ddr[1] + c * r_r_ddr[1] - db * r_dr[1] + dc * r_r_dr[1] + c * dr_r_dr[1],
+                     ddr[2] - b * r_ddr[2] + c * r_r_ddr[2] - db * r_dr[2] + dc * r_r_dr[2] + c * dr_r_dr[2])
+        first, second = _rate_rows(R, (jet[3, 0], jet[3, 1], jet[3, 2]), (jet[4, 0], jet[4, 1], jet[4, 2]),
+                                   (jet[5, 0], jet[5, 1], jet[5, 2]), w, alpha, world, inverse)
+        for a in range(6):
+            out1[i, a] = first[a]
+        if order == 2:
+            for a in range(6):
+                out2[i, a] = second[a]
