@@ -70,7 +70,8 @@ from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
-__all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates"]
+__all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates", "segment", "projection_rates",
+           "rate_rows", "skew_solve", "transposed_product", "apply", "cross"]
 
 # The numpy path's constants, so that the two backends cannot drift apart.
 _TAU = _polar.TAU
@@ -99,6 +100,9 @@ _PI_HIGH = float(np.float64(np.ldexp(np.round(np.ldexp(np.pi, 30)), -30)))
 _PI_LOW = float(np.pi - _PI_HIGH)
 # Up to this many segments the segment search is a branch-free count.
 _LINEAR_SEARCH_MAX = 16
+# Below this determinant (relative to scale^3) tr(S) I - S is singular to working
+# precision: the numpy path's test (glinterp/polar_derivatives.py).
+_SINGULAR_DET = 1e-13
 # A block whose samples span fewer segments than this is evaluated one segment at a
 # time (vectorised passes); beyond, each sample gathers its own coefficients.
 _MASKED_SEGMENTS = 4
@@ -301,7 +305,7 @@ def _plain_pass(W, final):
 
 
 @njit(**_INLINE)
-def _segment(breaks, value, hint):
+def segment(breaks, value, hint):
     """Segment ``k`` with ``breaks[k] <= value < breaks[k + 1]``, clipped to the ends
     (as ``searchsorted(side="right") - 1``); ``hint`` is tried first (sorted input)."""
     last = breaks.size - 2
@@ -443,7 +447,7 @@ def _block_segments(t, start, m, breaks, segments, W, hint):
     for j in range(m, BLOCK):
         W[_T * _STRIDE + j] = t[start + m - 1]
     last = breaks.size - 2
-    k = _segment(breaks, t[start], hint)
+    k = segment(breaks, t[start], hint)
     lo = breaks[k] if k > 0 else -np.inf
     hi = breaks[k + 1] if k < last else np.inf
     inside = 0
@@ -463,7 +467,7 @@ def _block_segments(t, start, m, breaks, segments, W, hint):
                 segments[j] += _pick(W[_T * _STRIDE + j] >= edge, 1, 0)
     else:
         for j in range(m):
-            k = _segment(breaks, t[start + j], k)
+            k = segment(breaks, t[start + j], k)
             segments[j] = k
         for j in range(m, BLOCK):
             segments[j] = segments[m - 1]
@@ -753,111 +757,130 @@ def _row9(W, row, j):
 
 
 @njit(**_INLINE)
-def _transposed_times(X, Y):
-    """``X^T Y`` of row-major 3x3 tuples."""
+def _row3(W, row, j):
+    return W[row * _STRIDE + j], W[(row + 1) * _STRIDE + j], W[(row + 2) * _STRIDE + j]
+
+
+# The per-sample helpers take and return tuples of floats (values, not arrays): numba
+# keeps them in registers, with no reference counting per call.
+
+@njit(**_INLINE)
+def transposed_product(X, Y):
+    """``X^T Y`` for row-major 3x3 9-tuples."""
     return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
-            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8],
-            X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6], X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7],
-            X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
+            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8], X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6],
+            X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7], X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
             X[2] * Y[0] + X[5] * Y[3] + X[8] * Y[6], X[2] * Y[1] + X[5] * Y[4] + X[8] * Y[7],
             X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
 
 
 @njit(**_INLINE)
-def _solve(adjugate, inverse_det, T):
-    """``w`` with ``(tr(S) I - S) w = vee(T - T^T)``, by the adjugate (symmetric: 6 entries)."""
-    a0, a1, a2, a3, a4, a5 = adjugate
+def apply(R, x, transpose):
+    """``R x`` (``R^T x`` when ``transpose``): R a row-major 9-tuple, x a 3-tuple."""
+    if transpose:
+        return (R[0] * x[0] + R[3] * x[1] + R[6] * x[2], R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
+                R[2] * x[0] + R[5] * x[1] + R[8] * x[2])
+    return (R[0] * x[0] + R[1] * x[1] + R[2] * x[2], R[3] * x[0] + R[4] * x[1] + R[5] * x[2],
+            R[6] * x[0] + R[7] * x[1] + R[8] * x[2])
+
+
+@njit(**_INLINE)
+def cross(a, b):
+    """``a x b`` of 3-tuples."""
+    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
+
+
+@njit(**_INLINE)
+def rate_rows(R, p, dp, ddp, w, alpha, world, inverse):
+    """``([omega, v], [omega', p''])`` (two 6-tuples) from the pose ``(R, p)``, ``p'``, ``p''``
+    and the body rate ``w`` and its derivative ``alpha`` (see the module notes)."""
+    if not inverse:
+        x = apply(R, w, False) if world else w
+        y = apply(R, alpha, False) if world else alpha
+        return ((x[0], x[1], x[2], dp[0], dp[1], dp[2]), (y[0], y[1], y[2], ddp[0], ddp[1], ddp[2]))
+    q = apply(R, p, True)                  # R^T p
+    u = apply(R, dp, True)                 # R^T p'
+    z = apply(R, ddp, True)                # R^T p''
+    wq = cross(w, q)
+    x = w if world else apply(R, w, False)
+    y = alpha if world else apply(R, alpha, False)
+    aq = cross(alpha, q)
+    wwq = cross(w, wq)
+    wu = cross(w, u)
+    return ((-x[0], -x[1], -x[2], wq[0] - u[0], wq[1] - u[1], wq[2] - u[2]),
+            (-y[0], -y[1], -y[2], aq[0] - wwq[0] + 2.0 * wu[0] - z[0], aq[1] - wwq[1] + 2.0 * wu[1] - z[1],
+             aq[2] - wwq[2] + 2.0 * wu[2] - z[2]))
+
+
+@njit(**_INLINE)
+def skew_solve(adjugate, inverse_det, T):
+    """``(tr(S) I - S)^{-1} vee(T - T^T)`` by the adjugate (a 6-tuple: 00, 11, 22, 01, 02, 12)
+    and ``1 / det``."""
     x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
+    a0, a1, a2, a3, a4, a5 = adjugate
     return ((a0 * x + a3 * y + a4 * z) * inverse_det, (a3 * x + a1 * y + a5 * z) * inverse_det,
             (a4 * x + a5 * y + a2 * z) * inverse_det)
 
 
 @njit(**_INLINE)
-def _hat(w):
-    return (0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+def projection_rates(Q, B0, B1, B2, order):
+    """``(ok, w, alpha)``: the body rate ``w = w_1`` and ``alpha = 2 w_2`` of the projection
+    (polar factor ``Q``) of the ambient jet ``B0, B1, B2`` (9-tuples; ``alpha`` 0 for order
+    1; the recursion of :mod:`glinterp.polar_derivatives`); ``ok`` False where
+    ``tr(S) I - S`` is singular to working precision (``w`` and ``alpha`` then are
+    garbage). Branch-free but for ``order``, so that a loop over samples vectorises."""
+    T = transposed_product(Q, B0)
+    S = (T[0], 0.5 * (T[1] + T[3]), 0.5 * (T[2] + T[6]), 0.5 * (T[3] + T[1]), T[4], 0.5 * (T[5] + T[7]),
+         0.5 * (T[6] + T[2]), 0.5 * (T[7] + T[5]), T[8])
+    trace = S[0] + S[4] + S[8]
+    ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
+    md, me, mf = -S[1], -S[2], -S[5]
+    adjugate = (mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md,
+                me * mf - mc * md, md * mf - mb * me, md * me - ma * mf)
+    det = ma * adjugate[0] + md * adjugate[3] + me * adjugate[4]
+    scale = max(abs(ma), abs(mb), abs(mc))
+    ok = det > _SINGULAR_DET * scale * scale * scale
+    inverse_det = 1.0 / det
+    C1 = transposed_product(Q, B1)
+    w = skew_solve(adjugate, inverse_det, C1)
+    if order < 2:
+        return ok, w, (0.0, 0.0, 0.0)
+    C2 = transposed_product(Q, B2)
+    P1 = (0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+    PC = transposed_product(P1, C1)
+    N = transposed_product(P1, P1)
+    # R_2 = C_2 / 2 + P_1^T C_1 - N S / 2 (C_2 = Q^T B''), N = P_1^T P_1
+    R2 = (0.5 * C2[0] + PC[0] - 0.5 * (N[0] * S[0] + N[1] * S[3] + N[2] * S[6]),
+          0.5 * C2[1] + PC[1] - 0.5 * (N[0] * S[1] + N[1] * S[4] + N[2] * S[7]),
+          0.5 * C2[2] + PC[2] - 0.5 * (N[0] * S[2] + N[1] * S[5] + N[2] * S[8]),
+          0.5 * C2[3] + PC[3] - 0.5 * (N[3] * S[0] + N[4] * S[3] + N[5] * S[6]),
+          0.5 * C2[4] + PC[4] - 0.5 * (N[3] * S[1] + N[4] * S[4] + N[5] * S[7]),
+          0.5 * C2[5] + PC[5] - 0.5 * (N[3] * S[2] + N[4] * S[5] + N[5] * S[8]),
+          0.5 * C2[6] + PC[6] - 0.5 * (N[6] * S[0] + N[7] * S[3] + N[8] * S[6]),
+          0.5 * C2[7] + PC[7] - 0.5 * (N[6] * S[1] + N[7] * S[4] + N[8] * S[7]),
+          0.5 * C2[8] + PC[8] - 0.5 * (N[6] * S[2] + N[7] * S[5] + N[8] * S[8]))
+    w2 = skew_solve(adjugate, inverse_det, R2)
+    return ok, w, (2.0 * w2[0], 2.0 * w2[1], 2.0 * w2[2])
 
-
-@njit(**_INLINE)
-def _write_rates(W, j, row, Q, w, factor, rotate, sign):
-    """Angular rate ``sign * factor * w`` (rotated by ``Q`` if ``rotate``) into rows ``row..row+2``."""
-    r0, r1, r2 = factor * w[0], factor * w[1], factor * w[2]
-    if rotate:
-        r0, r1, r2 = (Q[0] * r0 + Q[1] * r1 + Q[2] * r2, Q[3] * r0 + Q[4] * r1 + Q[5] * r2,
-                      Q[6] * r0 + Q[7] * r1 + Q[8] * r2)
-    W[row * _STRIDE + j] = sign * r0
-    W[(row + 1) * _STRIDE + j] = sign * r1
-    W[(row + 2) * _STRIDE + j] = sign * r2
-
-
-@njit(**_INLINE)
-def _transposed_apply(X, v):
-    """``X^T v`` of a row-major 3x3 tuple and a 3-tuple."""
-    return (X[0] * v[0] + X[3] * v[1] + X[6] * v[2], X[1] * v[0] + X[4] * v[1] + X[7] * v[2],
-            X[2] * v[0] + X[5] * v[1] + X[8] * v[2])
 
 
 @njit(**_OPTIONS)
 def _rates_pass(W, order, world, inverse):
     """Rows ``_OUT``: the rates of every sample of the block (see :func:`cubic_rates`),
-    one branch-free loop along the block; row ``_SINGULAR`` marks the accepted samples
-    on the projection's singular set."""
-    rotate = world != inverse              # world (not inverted) or body (inverted): Q rate
-    sign = -1.0 if inverse else 1.0
+    one loop along the block; row ``_SINGULAR`` marks the accepted samples on the
+    projection's singular set."""
     for j in range(BLOCK):
         Q = _row9(W, _X, j)
-        # S = sym(Q^T B), M = tr(S) I - S, solved by its adjugate.
-        T0 = _transposed_times(Q, _row9(W, _B0, j))
-        s0, s4, s8 = T0[0], T0[4], T0[8]
-        s1, s2, s5 = 0.5 * (T0[1] + T0[3]), 0.5 * (T0[2] + T0[6]), 0.5 * (T0[5] + T0[7])
-        S = (s0, s1, s2, s1, s4, s5, s2, s5, s8)
-        trace = s0 + s4 + s8
-        ma, mb, mc = trace - s0, trace - s4, trace - s8
-        md, me, mf = -s1, -s2, -s5
-        adjugate = (mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md,
-                    me * mf - mc * md, md * mf - mb * me, md * me - ma * mf)
-        det = ma * adjugate[0] + md * adjugate[3] + me * adjugate[4]
-        scale = max(abs(ma), abs(mb), abs(mc))
-        W[_SINGULAR * _STRIDE + j] = _pick((W[_ACCEPTED * _STRIDE + j] != 0.0)
-                                           & ~(det > 1e-13 * scale * scale * scale), 1.0, 0.0)
-        inverse_det = 1.0 / det
-        C1 = _transposed_times(Q, _row9(W, _B1, j))
-        w1 = _solve(adjugate, inverse_det, C1)
-        P1 = _hat(w1)
-        _write_rates(W, j, _OUT, Q, w1, 1.0, rotate, sign)
-        p0 = (W[_P * _STRIDE + j], W[(_P + 1) * _STRIDE + j], W[(_P + 2) * _STRIDE + j])
-        p1 = (W[_DP * _STRIDE + j], W[(_DP + 1) * _STRIDE + j], W[(_DP + 2) * _STRIDE + j])
-        q0 = _transposed_apply(Q, p0)
-        q1 = _transposed_apply(Q, p1)
-        for a in range(3):
-            # -Q^T p' - P1^T Q^T p (the inverse's translation rate), or p'
-            W[(_OUT + 3 + a) * _STRIDE + j] = -q1[a] - _transposed_apply(P1, q0)[a] if inverse else p1[a]
+        ok, w, alpha = projection_rates(Q, _row9(W, _B0, j), _row9(W, _B1, j), _row9(W, _B2, j), order)
+        W[_SINGULAR * _STRIDE + j] = _pick((W[_ACCEPTED * _STRIDE + j] != 0.0) & ~ok, 1.0, 0.0)
+        second_derivative = _row3(W, _DP + 3, j) if order == 2 else (0.0, 0.0, 0.0)
+        first, second = rate_rows(Q, _row3(W, _P, j), _row3(W, _DP, j), second_derivative, w, alpha,
+                                  world, inverse)
+        for a in range(6):
+            W[(_OUT + a) * _STRIDE + j] = first[a]
         if order == 2:
-            # R = C2 + P1^T C1 - N S / 2, N = P1^T P1; P2 = hat(w2) - N / 2
-            N = _transposed_times(P1, P1)
-            PC = _transposed_times(P1, C1)
-            B2 = _row9(W, _B2, j)
-            C2 = _transposed_times(Q, B2)
-            T = (0.5 * C2[0] + PC[0] - 0.5 * (N[0] * S[0] + N[1] * S[3] + N[2] * S[6]),
-                 0.5 * C2[1] + PC[1] - 0.5 * (N[0] * S[1] + N[1] * S[4] + N[2] * S[7]),
-                 0.5 * C2[2] + PC[2] - 0.5 * (N[0] * S[2] + N[1] * S[5] + N[2] * S[8]),
-                 0.5 * C2[3] + PC[3] - 0.5 * (N[3] * S[0] + N[4] * S[3] + N[5] * S[6]),
-                 0.5 * C2[4] + PC[4] - 0.5 * (N[3] * S[1] + N[4] * S[4] + N[5] * S[7]),
-                 0.5 * C2[5] + PC[5] - 0.5 * (N[3] * S[2] + N[4] * S[5] + N[5] * S[8]),
-                 0.5 * C2[6] + PC[6] - 0.5 * (N[6] * S[0] + N[7] * S[3] + N[8] * S[6]),
-                 0.5 * C2[7] + PC[7] - 0.5 * (N[6] * S[1] + N[7] * S[4] + N[8] * S[7]),
-                 0.5 * C2[8] + PC[8] - 0.5 * (N[6] * S[2] + N[7] * S[5] + N[8] * S[8]))
-            w2 = _solve(adjugate, inverse_det, T)
-            _write_rates(W, j, _OUT + 6, Q, w2, 2.0, rotate, sign)
-            H = _hat(w2)
-            P2 = (H[0] - 0.5 * N[0], H[1] - 0.5 * N[1], H[2] - 0.5 * N[2], H[3] - 0.5 * N[3],
-                  H[4] - 0.5 * N[4], H[5] - 0.5 * N[5], H[6] - 0.5 * N[6], H[7] - 0.5 * N[7],
-                  H[8] - 0.5 * N[8])
-            p2 = (W[(_DP + 3) * _STRIDE + j], W[(_DP + 4) * _STRIDE + j], W[(_DP + 5) * _STRIDE + j])
-            q2 = _transposed_apply(Q, p2)
-            for a in range(3):
-                # -Q^T p'' - 2 P1^T Q^T p' - 2 P2^T Q^T p (the inverse's), or p''
-                inverted = -q2[a] - 2.0 * _transposed_apply(P1, q1)[a] - 2.0 * _transposed_apply(P2, q0)[a]
-                W[(_OUT + 9 + a) * _STRIDE + j] = inverted if inverse else p2[a]
+            for a in range(6):
+                W[(_OUT + 6 + a) * _STRIDE + j] = second[a]
 
 
 @njit(**_OPTIONS)

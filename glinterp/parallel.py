@@ -27,7 +27,7 @@ import numpy as np
 from .errors import GlinterpError
 from .sampling import CHUNK, scatter_rows
 
-__all__ = ["as_workers", "cpu_count", "write_parallel"]
+__all__ = ["as_workers", "cpu_count", "write_parallel", "rates_parallel"]
 
 # Below this many samples per worker a thread costs more than it saves.
 _MIN_PER_WORKER = 4096

@@ -31,7 +31,7 @@ Each kernel follows a numpy path, which stays the reference and the fallback:
   Taylor series in ``s = |r|^2`` below ``s_small`` where the closed forms
   cancel.
 
-All three write through :func:`_rate_rows`: from the pose ``(R, p)``, ``p'``,
+All three write through :func:`glinterp.kernels.rate_rows`: from the pose ``(R, p)``, ``p'``,
 ``p''``, the body rate ``w`` and its derivative ``alpha``, the world rates
 ``R w``, ``R alpha`` or the body ones, and for the inverse poses
 ``[[R^T, -R^T p], [0, 1]]`` (``interpolate_inverse``): world ``-w``, body
@@ -48,7 +48,7 @@ except ImportError:        # importable (and its doctests run) without the extra
     def njit(*args, **options):   # backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
 
-from .kernels import BLOCK, polar_block
+from .kernels import BLOCK, cross, polar_block, projection_rates, rate_rows, segment, transposed_product
 
 __all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 
@@ -56,127 +56,6 @@ __all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 # ZeroDivisionError branches in every loop) and FMA contraction only (no reassociation).
 _OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 _INLINE = dict(_OPTIONS, inline="always")
-
-# Below this determinant (relative to scale^3) tr(S) I - S is singular to working
-# precision: the numpy path's test (glinterp/polar_derivatives.py, _skew_solver).
-_SINGULAR = 1e-13
-
-
-@njit(**_INLINE)
-def _segment(breaks, value, hint):
-    """``searchsorted(breaks, value, side="right") - 1`` clipped to the segments; ``hint`` first."""
-    last = breaks.size - 2
-    if breaks[hint] <= value and (hint == last or value < breaks[hint + 1]):
-        return hint
-    lo, hi = 0, breaks.size
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if breaks[mid] <= value:
-            lo = mid + 1
-        else:
-            hi = mid
-    return min(max(lo - 1, 0), last)
-
-
-# The per-sample helpers take and return tuples of floats (values, not arrays): numba
-# keeps them in registers, with no reference counting per call.
-
-@njit(**_OPTIONS)
-def _tmul(X, Y):
-    """``X^T Y`` for row-major 3x3 9-tuples."""
-    return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
-            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8], X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6],
-            X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7], X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
-            X[2] * Y[0] + X[5] * Y[3] + X[8] * Y[6], X[2] * Y[1] + X[5] * Y[4] + X[8] * Y[7],
-            X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
-
-
-@njit(**_OPTIONS)
-def _times(R, x, transpose):
-    """``R x`` (``R^T x`` when ``transpose``): R a row-major 9-tuple, x a 3-tuple."""
-    if transpose:
-        return (R[0] * x[0] + R[3] * x[1] + R[6] * x[2], R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
-                R[2] * x[0] + R[5] * x[1] + R[8] * x[2])
-    return (R[0] * x[0] + R[1] * x[1] + R[2] * x[2], R[3] * x[0] + R[4] * x[1] + R[5] * x[2],
-            R[6] * x[0] + R[7] * x[1] + R[8] * x[2])
-
-
-@njit(**_OPTIONS)
-def _cross(a, b):
-    """``a x b`` of 3-tuples."""
-    return a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]
-
-
-@njit(**_OPTIONS)
-def _rate_rows(R, p, dp, ddp, w, alpha, world, inverse):
-    """``([omega, v], [omega', p''])`` (two 6-tuples) from the pose ``(R, p)``, ``p'``, ``p''``
-    and the body rate ``w`` and its derivative ``alpha`` (see the module notes)."""
-    if not inverse:
-        x = _times(R, w, False) if world else w
-        y = _times(R, alpha, False) if world else alpha
-        return ((x[0], x[1], x[2], dp[0], dp[1], dp[2]), (y[0], y[1], y[2], ddp[0], ddp[1], ddp[2]))
-    q = _times(R, p, True)                  # R^T p
-    u = _times(R, dp, True)                 # R^T p'
-    z = _times(R, ddp, True)                # R^T p''
-    wq = _cross(w, q)
-    x = w if world else _times(R, w, False)
-    y = alpha if world else _times(R, alpha, False)
-    aq = _cross(alpha, q)
-    wwq = _cross(w, wq)
-    wu = _cross(w, u)
-    return ((-x[0], -x[1], -x[2], wq[0] - u[0], wq[1] - u[1], wq[2] - u[2]),
-            (-y[0], -y[1], -y[2], aq[0] - wwq[0] + 2.0 * wu[0] - z[0], aq[1] - wwq[1] + 2.0 * wu[1] - z[1],
-             aq[2] - wwq[2] + 2.0 * wu[2] - z[2]))
-
-
-@njit(**_OPTIONS)
-def _skew_solve(adjugate, det, T):
-    """``(tr(S) I - S)^{-1} vee(T - T^T)`` by the adjugate (a 6-tuple: 00, 11, 22, 01, 02, 12)."""
-    x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
-    a0, a1, a2, a3, a4, a5 = adjugate
-    return ((a0 * x + a3 * y + a4 * z) / det, (a3 * x + a1 * y + a5 * z) / det,
-            (a4 * x + a5 * y + a2 * z) / det)
-
-
-@njit(**_OPTIONS)
-def _projection_rates(Q, B0, B1, B2, order):
-    """``(ok, w, alpha)``: the body rate ``w = w_1`` and ``alpha = 2 w_2`` of the projection
-    (polar factor ``Q``) of the ambient jet ``B0, B1, B2`` (9-tuples; ``alpha`` 0 for order
-    1); ``ok`` False where ``tr(S) I - S`` is singular."""
-    T = _tmul(Q, B0)
-    S = (T[0], 0.5 * (T[1] + T[3]), 0.5 * (T[2] + T[6]), 0.5 * (T[3] + T[1]), T[4], 0.5 * (T[5] + T[7]),
-         0.5 * (T[6] + T[2]), 0.5 * (T[7] + T[5]), T[8])
-    trace = S[0] + S[4] + S[8]
-    ma, mb, mc = trace - S[0], trace - S[4], trace - S[8]
-    md, me, mf = -S[1], -S[2], -S[5]
-    adjugate = (mb * mc - mf * mf, ma * mc - me * me, ma * mb - md * md,
-                me * mf - mc * md, md * mf - mb * me, md * me - ma * mf)
-    det = ma * adjugate[0] + md * adjugate[3] + me * adjugate[4]
-    scale = max(abs(ma), abs(mb), abs(mc))
-    zero = (0.0, 0.0, 0.0)
-    if not det > _SINGULAR * scale ** 3:
-        return False, zero, zero
-    C1 = _tmul(Q, B1)
-    w = _skew_solve(adjugate, det, C1)
-    if order < 2:
-        return True, w, zero
-    C2 = _tmul(Q, B2)
-    P1 = (0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
-    PC = _tmul(P1, C1)
-    N = _tmul(P1, P1)
-    # R_2 = C_2 / 2 + P_1^T C_1 - N S / 2 (C_2 = Q^T B''), N = P_1^T P_1
-    R2 = (0.5 * C2[0] + PC[0] - 0.5 * (N[0] * S[0] + N[1] * S[3] + N[2] * S[6]),
-          0.5 * C2[1] + PC[1] - 0.5 * (N[0] * S[1] + N[1] * S[4] + N[2] * S[7]),
-          0.5 * C2[2] + PC[2] - 0.5 * (N[0] * S[2] + N[1] * S[5] + N[2] * S[8]),
-          0.5 * C2[3] + PC[3] - 0.5 * (N[3] * S[0] + N[4] * S[3] + N[5] * S[6]),
-          0.5 * C2[4] + PC[4] - 0.5 * (N[3] * S[1] + N[4] * S[4] + N[5] * S[7]),
-          0.5 * C2[5] + PC[5] - 0.5 * (N[3] * S[2] + N[4] * S[5] + N[5] * S[8]),
-          0.5 * C2[6] + PC[6] - 0.5 * (N[6] * S[0] + N[7] * S[3] + N[8] * S[6]),
-          0.5 * C2[7] + PC[7] - 0.5 * (N[6] * S[1] + N[7] * S[4] + N[8] * S[7]),
-          0.5 * C2[8] + PC[8] - 0.5 * (N[6] * S[2] + N[7] * S[5] + N[8] * S[8]))
-    w2 = _skew_solve(adjugate, det, R2)
-    return True, w, (2.0 * w2[0], 2.0 * w2[1], 2.0 * w2[2])
-
 
 @njit(**_INLINE)
 def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
@@ -188,10 +67,10 @@ def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
           rows[1, 8])
     B2 = (rows[2, 0], rows[2, 1], rows[2, 2], rows[2, 3], rows[2, 4], rows[2, 5], rows[2, 6], rows[2, 7],
           rows[2, 8])
-    fine, w, alpha = _projection_rates(Q, B0, B1, B2, order)
+    fine, w, alpha = projection_rates(Q, B0, B1, B2, order)
     if not fine:
         return False
-    first, second = _rate_rows(Q, (rows[0, 9], rows[0, 10], rows[0, 11]), (rows[1, 9], rows[1, 10], rows[1, 11]),
+    first, second = rate_rows(Q, (rows[0, 9], rows[0, 10], rows[0, 11]), (rows[1, 9], rows[1, 10], rows[1, 11]),
                                (rows[2, 9], rows[2, 10], rows[2, 11]), w, alpha, world, inverse)
     for a in range(6):
         out1[i, a] = first[a]
@@ -300,7 +179,7 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
     zero = (0.0, 0.0, 0.0)          # p'' and the body acceleration: constant rates per segment
     k = 0
     for i in range(t.size):
-        k = _segment(breaks, t[i], k)
+        k = segment(breaks, t[i], k)
         h = breaks[k + 1] - breaks[k]
         u = (t[i] - breaks[k]) / h
         phi = u * angles[k]
@@ -312,7 +191,7 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
         R = (rows[3], rows[4], rows[5], rows[6], rows[7], rows[8], rows[9], rows[10], rows[11])
         dp = (table[k, 0, 3] / h, table[k, 1, 3] / h, table[k, 2, 3] / h)
         w = (omegas[k, 0] / h, omegas[k, 1] / h, omegas[k, 2] / h)
-        first, second = _rate_rows(R, (rows[0], rows[1], rows[2]), dp, zero, w, zero, world, inverse)
+        first, second = rate_rows(R, (rows[0], rows[1], rows[2]), dp, zero, w, zero, world, inverse)
         for a in range(6):
             out1[i, a] = first[a]
         if order == 2:
@@ -375,7 +254,7 @@ def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inver
     jet = np.empty((6, 3))            # r, r', r'', p, p', p''
     k = 0
     for i in range(t.size):
-        k = _segment(breaks, t[i], k)
+        k = segment(breaks, t[i], k)
         dt = t[i] - breaks[k]
         for a in range(3):
             base = 9 + 5 * a            # r = sum_q c_q dt^(q + 1), Horner as the numpy path
@@ -398,22 +277,22 @@ def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inver
         E, (b, c, db, dc) = _rotation_terms(r, s_small, series)
         Rk = (table[k, 0], table[k, 3], table[k, 6], table[k, 1], table[k, 4], table[k, 7], table[k, 2],
               table[k, 5], table[k, 8])           # R_k^T, so that _tmul gives R_k E
-        R = _tmul(Rk, E)
+        R = transposed_product(Rk, E)
         ds = 2 * (r[0] * dr[0] + r[1] * dr[1] + r[2] * dr[2])
         db, dc = db * ds, dc * ds
-        r_dr = _cross(r, dr)
-        r_r_dr = _cross(r, r_dr)
+        r_dr = cross(r, dr)
+        r_r_dr = cross(r, r_dr)
         w = (dr[0] - b * r_dr[0] + c * r_r_dr[0], dr[1] - b * r_dr[1] + c * r_r_dr[1],
              dr[2] - b * r_dr[2] + c * r_r_dr[2])
         alpha = (0.0, 0.0, 0.0)
         if order == 2:
-            r_ddr = _cross(r, ddr)
-            r_r_ddr = _cross(r, r_ddr)
-            dr_r_dr = _cross(dr, r_dr)
+            r_ddr = cross(r, ddr)
+            r_r_ddr = cross(r, r_ddr)
+            dr_r_dr = cross(dr, r_dr)
             alpha = (ddr[0] - b * r_ddr[0] + c * r_r_ddr[0] - db * r_dr[0] + dc * r_r_dr[0] + c * dr_r_dr[0],
                      ddr[1] - b * r_ddr[1] + c * r_r_ddr[1] - db * r_dr[1] + dc * r_r_dr[1] + c * dr_r_dr[1],
                      ddr[2] - b * r_ddr[2] + c * r_r_ddr[2] - db * r_dr[2] + dc * r_r_dr[2] + c * dr_r_dr[2])
-        first, second = _rate_rows(R, (jet[3, 0], jet[3, 1], jet[3, 2]), (jet[4, 0], jet[4, 1], jet[4, 2]),
+        first, second = rate_rows(R, (jet[3, 0], jet[3, 1], jet[3, 2]), (jet[4, 0], jet[4, 1], jet[4, 2]),
                                    (jet[5, 0], jet[5, 1], jet[5, 2]), w, alpha, world, inverse)
         for a in range(6):
             out1[i, a] = first[a]
