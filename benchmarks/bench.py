@@ -309,7 +309,7 @@ def workers_scaling(n, backends, counts=(1, 2)):
             if not np.array_equal(interp.sample(n, workers=workers), reference):
                 raise SystemExit(f"{backend}: workers={workers} changed the result")
             rows.append(dict(backend=backend, workers=workers, n=n,
-                             ms=best_ms(lambda: interp.sample(n, workers=workers), 3)))
+                             ms=best_ms(lambda: interp.sample(n, workers=workers), 9)))
     use_backend(None)
     return rows
 
