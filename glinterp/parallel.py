@@ -24,6 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from .backends import backend
 from .errors import GlinterpError
 from .sampling import CHUNK, scatter_rows
 
@@ -152,8 +153,10 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
     if pieces <= 1:
         curve.write(t, out, **flags)
         return
-    if not np.all(t[1:] >= t[:-1]):
-        # Sort once, as one worker's writer does, so that the pieces hold the same chunks.
+    # The compiled kernels compute every sample on its own, so any cut gives the same
+    # bits; the numpy path's curve rows are one BLAS product per chunk, so its pieces
+    # must hold the chunks one writer would: sort once, as that writer does.
+    if backend() != "numba" and not np.all(t[1:] >= t[:-1]):
         order = np.argsort(t)
         flags["zeroed"] = False
         sorted_out = np.empty_like(out)
