@@ -70,7 +70,8 @@ from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
-__all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates", "segment", "projection_rates",
+__all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates", "bezier_block_rates", "segment",
+           "projection_rates",
            "rate_rows", "skew_solve", "transposed_product", "apply", "cross"]
 
 # The numpy path's constants, so that the two backends cannot drift apart.
@@ -884,6 +885,30 @@ def _rates_pass(W, order, world, inverse):
 
 
 @njit(**_OPTIONS)
+def _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected):
+    """From the block's jets (rows ``_B0.._B2``, ``_P``, ``_DP``): the Newton projection,
+    the rates of every sample, and their rows ``start:start + m`` of ``out1``/``out2``
+    and ``rejected``. Returns the index of the first accepted sample on the singular
+    set, or -1."""
+    for e in range(9):
+        for j in range(BLOCK):
+            W[(_X + e) * _STRIDE + j] = W[(_B0 + e) * _STRIDE + j]
+    _polar_rows(W)
+    _rates_pass(W, order, world, inverse)
+    for j in range(m):
+        i = start + j
+        rejected[i] = W[_ACCEPTED * _STRIDE + j] == 0.0
+        if W[_SINGULAR * _STRIDE + j] != 0.0:
+            return i
+        for a in range(6):
+            out1[i, a] = W[(_OUT + a) * _STRIDE + j]
+        if order == 2:
+            for a in range(6):
+                out2[i, a] = W[(_OUT + 6 + a) * _STRIDE + j]
+    return -1
+
+
+@njit(**_OPTIONS)
 def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     """Angular and linear rates of a projected piecewise cubic (see
     ``glinterp.curve_derivatives.ppoly_rates``, whose numpy path this follows).
@@ -907,19 +932,61 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
         low, high = _block_segments(t, start, m, breaks, segments, W, hint)
         hint = segments[m - 1]
         _cubic_jet_rows(low, high, segments, breaks, table, W, order)
-        for e in range(9):
-            for j in range(BLOCK):
-                W[(_X + e) * _STRIDE + j] = W[(_B0 + e) * _STRIDE + j]
-        _polar_rows(W)
-        _rates_pass(W, order, world, inverse)
+        singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
+        if singular >= 0:
+            return singular
+    return -1
+
+
+@njit(**_OPTIONS)
+def _bernstein_rows(W, degree, binomials, weights):
+    """Rows ``0..degree`` of ``weights``: the Bernstein weights ``C(n, i) s^i (1 - s)^(n - i)``
+    of degree ``n = degree`` at the block's parameters ``s`` (row ``_T``), one vectorised
+    pass each (the products of :func:`_bezier_rows`)."""
+    for j in range(BLOCK):
+        weights[0, j] = 1.0
+        W[_DT * _STRIDE + j] = 1.0
+    for i in range(1, degree + 1):
+        for j in range(BLOCK):
+            weights[i, j] = weights[i - 1, j] * W[_T * _STRIDE + j]
+    for i in range(degree, -1, -1):
+        factor = binomials[i]
+        for j in range(BLOCK):
+            weights[i, j] *= W[_DT * _STRIDE + j] * factor
+            W[_DT * _STRIDE + j] *= 1.0 - W[_T * _STRIDE + j]
+
+
+@njit(**_OPTIONS)
+def bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse, out1, out2, rejected):
+    """Rates of a projected Bezier curve of up to ``_BEZIER_DIRECT_MAX`` control points in
+    the block layout of :func:`cubic_rates` (arguments as
+    ``glinterp.rate_kernels.bezier_rates``, whose control tables already carry the
+    chain rule): per block the jets of the 12 entries from the Bernstein weights of each
+    derivative's degree, the Newton projection, then the shared rate recursion."""
+    W = np.empty(_RATE_ROWS * _STRIDE)
+    weights = np.empty((table.shape[2], _STRIDE))
+    origin, inverse_span = breaks[0], 1.0 / (breaks[1] - breaks[0])
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
         for j in range(m):
-            i = start + j
-            rejected[i] = W[_ACCEPTED * _STRIDE + j] == 0.0
-            if W[_SINGULAR * _STRIDE + j] != 0.0:
-                return i
-            for a in range(6):
-                out1[i, a] = W[(_OUT + a) * _STRIDE + j]
-            if order == 2:
-                for a in range(6):
-                    out2[i, a] = W[(_OUT + 6 + a) * _STRIDE + j]
+            W[_T * _STRIDE + j] = min(max((t[start + j] - origin) * inverse_span, 0.0), 1.0)
+        for j in range(m, BLOCK):
+            W[_T * _STRIDE + j] = W[_T * _STRIDE + m - 1]
+        for d in range(order + 1):
+            _bernstein_rows(W, degrees[d], factors[d], weights)
+            for e in range(12):
+                if e < 9:
+                    row = (_B0 + 9 * d + e) * _STRIDE
+                else:
+                    row = (_P + e - 9) * _STRIDE if d == 0 else (_DP + 3 * (d - 1) + e - 9) * _STRIDE
+                c = table[d, e, 0]
+                for j in range(BLOCK):
+                    W[row + j] = c * weights[0, j]
+                for i in range(1, degrees[d] + 1):
+                    c = table[d, e, i]
+                    for j in range(BLOCK):
+                        W[row + j] += c * weights[i, j]
+        singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
+        if singular >= 0:
+            return singular
     return -1

@@ -48,7 +48,8 @@ except ImportError:        # importable (and its doctests run) without the extra
     def njit(*args, **options):   # backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
 
-from .kernels import BLOCK, cross, polar_block, projection_rates, rate_rows, segment, transposed_product
+from .kernels import (BLOCK, bezier_block_rates, cross, polar_block, projection_rates, rate_rows, segment,
+                      transposed_product)
 
 __all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 
@@ -120,7 +121,14 @@ def bezier_rates(t, breaks, table, degrees, factors, logarithmic, order, world, 
     where ``logarithmic[d]``). ``rejected[i]`` is set where the
     Newton iteration did not accept sample ``i`` (recompute it). Returns the
     index of the first sample on the projection's singular set, or -1.
+
+    Up to 64 control points (no weight in logarithms) the block-layout kernel of
+    :func:`glinterp.kernels.bezier_block_rates` does it, vectorised across samples;
+    beyond, this loop works per sample.
     """
+    if not logarithmic[:order + 1].any():
+        return bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse, out1, out2,
+                                  rejected)
     X = np.empty((9, BLOCK))
     ok = np.ones(BLOCK, dtype=np.bool_)
     weights = np.empty(table.shape[2])
