@@ -71,6 +71,7 @@ from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEO
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
 __all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates", "bezier_block_rates", "segment",
+           "sine_of", "exp_terms", "bernstein_log_weights",
            "projection_rates",
            "rate_rows", "skew_solve", "transposed_product", "apply", "cross"]
 
@@ -330,7 +331,7 @@ def segment(breaks, value, hint):
 
 
 @njit(**_OPTIONS)
-def _bezier_log_weights(s, log_binomials, w):
+def bernstein_log_weights(s, log_binomials, w):
     """Bernstein weights of degree ``w.size - 1`` at ``s`` into ``w``, beyond
     ``_BEZIER_DIRECT_MAX`` control points, where ``C(n, i)`` overflows: from the
     binomials' logarithms."""
@@ -348,7 +349,7 @@ def _bezier_log_weights(s, log_binomials, w):
 
 
 @njit(**_INLINE)
-def _sine_any(x):
+def sine_of(x):
     """``sin(x)`` for ``0 <= x`` up to ~1e6: ``x = k pi + y`` with ``|y| <= pi / 2`` (``pi``
     in two parts, so that ``k pi`` is exact for ``k < 2^20``), then :func:`_sine_taylor`
     of ``y`` with the sign of ``k``'s parity. Within 2e-16 of libm for ``x <= pi`` (a
@@ -360,29 +361,39 @@ def _sine_any(x):
 
 
 @njit(**_INLINE)
-def _rotation_vector_sample(table, k, dt):
-    """``p(dt)`` and ``R_k exp(hat(r(dt)))`` (row-major) of piece ``k`` (see module notes).
+def exp_terms(r):
+    """``(exp(hat(r)), s, theta, sin(theta), 1 - cos(theta))`` of a rotation vector ``r``
+    (3-tuple; the matrix a row-major 9-tuple), branch-free.
 
     ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = |r|^2``,
     ``A = sin(theta) / theta`` and ``B = (sin(theta / 2) / (theta / 2))^2 / 2``
-    (no cancellation; exact at ``theta = 0``).
+    (no cancellation; exact at ``theta = 0``); ``1 - cos = 2 sin^2(theta / 2)``.
     """
-    r = (_rotation_vector_coordinate(table, k, 0, dt), _rotation_vector_coordinate(table, k, 1, dt),
-         _rotation_vector_coordinate(table, k, 2, dt))
-    p = (_rotation_vector_position(table, k, 0, dt), _rotation_vector_position(table, k, 1, dt),
-         _rotation_vector_position(table, k, 2, dt))
     s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
     theta = _sqrt(s)
     zero = theta == 0.0
     safe = _pick(zero, 1.0, theta)
-    A = _pick(zero, 1.0, _sine_any(theta) / safe)
-    half = _pick(zero, 1.0, _sine_any(0.5 * theta) / (0.5 * safe))
+    sine = sine_of(theta)
+    half_sine = sine_of(0.5 * theta)
+    A = _pick(zero, 1.0, sine / safe)
+    half = _pick(zero, 1.0, half_sine / (0.5 * safe))
     B = 0.5 * half * half
     diagonal = 1.0 - B * s
     xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
     E = (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
          xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
          xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
+    return E, s, theta, sine, 2.0 * half_sine * half_sine
+
+
+@njit(**_INLINE)
+def _rotation_vector_sample(table, k, dt):
+    """``p(dt)`` and ``R_k exp(hat(r(dt)))`` (row-major) of piece ``k`` (see module notes)."""
+    r = (_rotation_vector_coordinate(table, k, 0, dt), _rotation_vector_coordinate(table, k, 1, dt),
+         _rotation_vector_coordinate(table, k, 2, dt))
+    p = (_rotation_vector_position(table, k, 0, dt), _rotation_vector_position(table, k, 1, dt),
+         _rotation_vector_position(table, k, 2, dt))
+    E = exp_terms(r)[0]
     R = (table[k, 0, 0], table[k, 1, 0], table[k, 2, 0], table[k, 3, 0], table[k, 4, 0],
          table[k, 5, 0], table[k, 6, 0], table[k, 7, 0], table[k, 8, 0])
     X = (R[0] * E[0] + R[1] * E[3] + R[2] * E[6], R[0] * E[1] + R[1] * E[4] + R[2] * E[7],
@@ -578,7 +589,7 @@ def _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights,
     elif table.shape[2] > _BEZIER_DIRECT_MAX:
         for j in range(m):
             s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])
-            _bezier_log_weights(min(max(s, 0.0), 1.0), extra, weights[0])
+            bernstein_log_weights(min(max(s, 0.0), 1.0), extra, weights[0])
             for r in range(12):
                 total = 0.0
                 for i in range(table.shape[2]):

@@ -48,8 +48,8 @@ except ImportError:        # importable (and its doctests run) without the extra
     def njit(*args, **options):   # backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
 
-from .kernels import (BLOCK, bezier_block_rates, cross, polar_block, projection_rates, rate_rows, segment,
-                      transposed_product)
+from .kernels import (BLOCK, bernstein_log_weights, bezier_block_rates, cross, exp_terms, polar_block,
+                      projection_rates, rate_rows, segment, transposed_product)
 
 __all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 
@@ -57,6 +57,16 @@ __all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 # ZeroDivisionError branches in every loop) and FMA contraction only (no reassociation).
 _OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 _INLINE = dict(_OPTIONS, inline="always")
+
+@njit(**_INLINE)
+def _store_rates(out1, out2, i, first, second, order):
+    """Row ``i`` of ``out1`` (and of ``out2`` for order 2) <- the 6-tuples ``first``, ``second``."""
+    for a in range(6):
+        out1[i, a] = first[a]
+    if order == 2:
+        for a in range(6):
+            out2[i, a] = second[a]
+
 
 @njit(**_INLINE)
 def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
@@ -73,11 +83,7 @@ def _project_rates_into(Q, rows, order, world, inverse, out1, out2, i):
         return False
     first, second = rate_rows(Q, (rows[0, 9], rows[0, 10], rows[0, 11]), (rows[1, 9], rows[1, 10], rows[1, 11]),
                                (rows[2, 9], rows[2, 10], rows[2, 11]), w, alpha, world, inverse)
-    for a in range(6):
-        out1[i, a] = first[a]
-    if order == 2:
-        for a in range(6):
-            out2[i, a] = second[a]
+    _store_rates(out1, out2, i, first, second, order)
     return True
 
 
@@ -87,15 +93,7 @@ def _bernstein(s, degree, factors, d, logarithmic, w):
     ``factors[d]`` holds the binomials, or their logarithms when ``logarithmic``."""
     count = degree + 1
     if logarithmic:
-        log_s = np.log(s)
-        log_r = np.log1p(-s)
-        for j in range(count):
-            value = factors[d, j]
-            if j > 0:
-                value += j * log_s
-            if degree - j > 0:
-                value += (degree - j) * log_r
-            w[j] = np.exp(value)
+        bernstein_log_weights(s, factors[d, :count], w[:count])
         return
     r = 1.0 - s
     power = 1.0
@@ -200,42 +198,17 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
         dp = (table[k, 0, 3] / h, table[k, 1, 3] / h, table[k, 2, 3] / h)
         w = (omegas[k, 0] / h, omegas[k, 1] / h, omegas[k, 2] / h)
         first, second = rate_rows(R, (rows[0], rows[1], rows[2]), dp, zero, w, zero, world, inverse)
-        for a in range(6):
-            out1[i, a] = first[a]
-        if order == 2:
-            for a in range(6):
-                out2[i, a] = second[a]
+        _store_rates(out1, out2, i, first, second, order)
 
 
 @njit(**_OPTIONS)
 def _rotation_terms(r, s_small, series):
-    """``exp(hat(r))`` (row-major 9-tuple) and ``(b, c, db/ds, dc/ds)`` of ``J_r(r)``
-    (glinterp/min_acceleration.py), from one ``theta = |r|``, ``sin(theta)``, ``sin(theta / 2)``.
-
-    ``exp(hat(r)) = (1 - B s) I + B r r^T + A hat(r)`` with ``s = theta^2``, ``A =
-    sin(theta) / theta``, ``B = (sin(theta / 2) / (theta / 2))^2 / 2`` (no cancellation;
-    exact at 0); ``b = (1 - cos theta) / s = B``, ``c = (theta - sin theta) / theta^3``
-    and their s-derivatives in closed form, or their Taylor series below ``s_small``.
+    """``exp(hat(r))`` (row-major 9-tuple, :func:`glinterp.kernels.exp_terms`) and
+    ``(b, c, db/ds, dc/ds)`` of ``J_r(r)`` (glinterp/min_acceleration.py):
+    ``b = (1 - cos theta) / s``, ``c = (theta - sin theta) / theta^3`` and their
+    s-derivatives in closed form, or their Taylor series below ``s_small``.
     """
-    s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
-    theta = np.sqrt(s)
-    if theta == 0.0:
-        A = 1.0
-        B = 0.5
-        sine = 0.0
-        versine = 0.0
-    else:
-        sine = np.sin(theta)
-        half = np.sin(0.5 * theta)
-        A = sine / theta
-        ratio = half / (0.5 * theta)
-        B = 0.5 * ratio * ratio
-        versine = 2.0 * half * half
-    diagonal = 1.0 - B * s
-    xy, xz, yz = B * r[0] * r[1], B * r[0] * r[2], B * r[1] * r[2]
-    E = (diagonal + B * r[0] * r[0], xy - A * r[2], xz + A * r[1],
-         xy + A * r[2], diagonal + B * r[1] * r[1], yz - A * r[0],
-         xz - A * r[1], yz + A * r[0], diagonal + B * r[2] * r[2])
+    E, s, theta, sine, versine = exp_terms(r)
     if s < s_small:
         b, c, db, dc = series[0, -1], series[1, -1], series[2, -1], series[3, -1]
         for q in range(series.shape[1] - 2, -1, -1):
@@ -302,8 +275,4 @@ def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inver
                      ddr[2] - b * r_ddr[2] + c * r_r_ddr[2] - db * r_dr[2] + dc * r_r_dr[2] + c * dr_r_dr[2])
         first, second = rate_rows(R, (jet[3, 0], jet[3, 1], jet[3, 2]), (jet[4, 0], jet[4, 1], jet[4, 2]),
                                    (jet[5, 0], jet[5, 1], jet[5, 2]), w, alpha, world, inverse)
-        for a in range(6):
-            out1[i, a] = first[a]
-        if order == 2:
-            for a in range(6):
-                out2[i, a] = second[a]
+        _store_rates(out1, out2, i, first, second, order)
