@@ -56,6 +56,7 @@ import scipy  # noqa: E402
 from scipy.interpolate import BPoly, CubicHermiteSpline, CubicSpline  # noqa: E402
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp  # noqa: E402
 
+from cpu import cpu_name  # noqa: E402  (benchmarks/cpu.py, beside this script)
 import glinterp  # noqa: E402
 from glinterp.backends import numba_available, use_backend  # noqa: E402
 
@@ -491,16 +492,7 @@ def viewer_frame(n=10_000, size=(640, 480)):
 # Reporting
 
 def machine():
-    model = platform.processor() or "?"
-    try:
-        with open("/proc/cpuinfo") as info:
-            for line in info:
-                if line.startswith("model name"):
-                    model = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    return dict(cpu=model, cores=os.cpu_count(), python=platform.python_version(),
+    return dict(cpu=cpu_name(), cores=os.cpu_count(), python=platform.python_version(),
                 load=list(os.getloadavg()), numba=_numba_version(),
                 numpy=np.__version__, scipy=scipy.__version__, glinterp=glinterp.__version__,
                 blas_threads=os.environ.get("OPENBLAS_NUM_THREADS"),

@@ -11,8 +11,6 @@ take seconds; the minimum of 3 for K <= 30).
 
 import argparse
 import os
-import platform
-import subprocess
 import time
 
 import sys
@@ -23,19 +21,9 @@ from scipy.spatial.transform import Rotation
 # Measure the checkout this script is in, not whichever glinterp is installed.
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
+from cpu import cpu_name  # benchmarks/cpu.py, beside this script
 import glinterp
 from glinterp.min_acceleration import MinAccelerationCurve
-
-
-def cpu_name():
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def walk_keys(K, seed):
