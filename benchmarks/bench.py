@@ -378,7 +378,8 @@ def compile_time():
 
 
 def k_scaling(counts, bezier_counts, n, backends):
-    """sample(n) time vs the number of keys, per backend (precompute excluded, reported apart)."""
+    """sample(n) time vs the number of keys, per backend (precompute excluded, reported apart),
+    and the same n samples in random order (``interp(t)``; not for Bezier)."""
     rows = []
     for count in sorted(set(counts) | set(bezier_counts)):
         keys = smooth_keys(count, seed=count)
@@ -393,10 +394,13 @@ def k_scaling(counts, bezier_counts, n, backends):
             interp = interpolator(method, keys)
             interp.sample(2)
             build_ms = (time.perf_counter() - build_start) * 1e3
+            shuffled = np.random.default_rng(count).permutation(np.linspace(*interp.domain, n))
             for backend in backends:
                 use_backend(backend)
                 ms = best_ms(lambda: interp.sample(n), 5)
-                rows.append(dict(backend=backend, method=method, keys=count, n=n, ms=ms, build_ms=build_ms))
+                unsorted_ms = best_ms(lambda: interp(shuffled), 5) if method != "bezier" else None
+                rows.append(dict(backend=backend, method=method, keys=count, n=n, ms=ms,
+                                 unsorted_ms=unsorted_ms, build_ms=build_ms))
     use_backend(None)
     return rows
 
@@ -551,9 +555,11 @@ def print_report(results):
     print()
     print(f"K scaling: sample({results['k'][0]['n']:,}) vs number of keys "
           "(build = curve precompute, once per key set)")
-    print(f"  {'backend':7} {'method':9} {'keys':>6} {'ms':>9} {'build ms':>9}")
+    print(f"  {'backend':7} {'method':9} {'keys':>6} {'ms':>9} {'unsorted':>9} {'build ms':>9}")
     for r in results["k"]:
-        print(f"  {r['backend']:7} {r['method']:9} {r['keys']:6d} {r['ms']:9.2f} {r['build_ms']:9.2f}")
+        unsorted = r.get("unsorted_ms")
+        unsorted = f"{unsorted:9.2f}" if unsorted is not None else f"{'-':>9}"
+        print(f"  {r['backend']:7} {r['method']:9} {r['keys']:6d} {r['ms']:9.2f} {unsorted} {r['build_ms']:9.2f}")
     print("  (Bezier is one polynomial of degree K-1 through all keys: O(K) per sample by "
           "definition, so it is measured for small K only.)")
     print()

@@ -6,7 +6,9 @@ Imported lazily, on the first evaluation under the ``"numba"`` backend
 time), later processes load the cached machine code.
 
 Each kernel is a plain loop over blocks of :data:`BLOCK` samples: find the
-samples' segments, evaluate the 12 rows of the curve (translation, then the
+samples' segments (as runs of one segment each: :func:`_group_block`; unsorted
+``t`` over many segments is first grouped by :func:`evaluation_order`),
+evaluate the 12 rows of the curve (translation, then the
 rotation block row-major, as in :mod:`glinterp.sampling`), project the
 rotation block by the scaled Newton polar iteration of :mod:`glinterp._polar`
 (the same screening, stopping rule and step limit; see :func:`_polar_rows` for
@@ -21,8 +23,9 @@ The block is structure of arrays: one row of ``BLOCK`` numbers per entry, so
 that every pass is one loop along the block that the compiler vectorises
 across samples (4 doubles per AVX2 instruction; a pass over a block holds its
 nine matrix entries in registers). What keeps the loops vectorised, each
-measured: constant row offsets and full-block trip counts (a short block is
-padded), no Python-semantics division checks (``error_model="numpy"``), the
+measured: constant row offsets and loops from 0 (a short block is padded; a
+run's loops index a view that starts at the run), no Python-semantics
+division checks (``error_model="numpy"``), the
 ``llvm.sqrt`` intrinsic instead of libm's ``sqrt``, selects instead of
 branches, integer instead of float counters, a polynomial sine for the
 geodesic, and a row stride that is not a multiple of 4 KB. Every kernel
@@ -70,7 +73,8 @@ from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
-__all__ = ["BLOCK", "polar_block", "write_poses", "polar_batch", "cubic_rates", "bezier_block_rates", "segment",
+__all__ = ["BLOCK", "polar_block", "write_poses", "evaluation_order", "polar_batch", "cubic_rates", "bezier_block_rates",
+           "rotation_vector_block_rates", "segment",
            "sine_of", "exp_terms", "bernstein_log_weights",
            "projection_rates",
            "rate_rows", "skew_solve", "transposed_product", "apply", "cross"]
@@ -105,9 +109,20 @@ _LINEAR_SEARCH_MAX = 16
 # Below this determinant (relative to scale^3) tr(S) I - S is singular to working
 # precision: the numpy path's test (glinterp/polar_derivatives.py).
 _SINGULAR_DET = 1e-13
-# A block whose samples span fewer segments than this is evaluated one segment at a
-# time (vectorised passes); beyond, each sample gathers its own coefficients.
+# A block whose samples are out of order over fewer segments than this is evaluated one
+# segment at a time over the whole block (vectorised passes, each sample kept from its
+# own segment's); over more, each sample gathers its own coefficients.
 _MASKED_SEGMENTS = 4
+# evaluation_order's buckets: at most _BUCKETS (its counts stay in L1), and about
+# _BUCKET_SAMPLES samples each, so that a block spans a few buckets only.
+_BUCKETS = 4096
+_BUCKET_SAMPLES = 16
+# Curves of at least this many segments evaluate unsorted t in evaluation_order's order:
+# cubics from where each sample's segment needs a search (each sample gathering its own
+# coefficients is cheaper up to there), the curves whose samples cost more (geodesic,
+# minimum acceleration) from where the masked passes end.
+_ORDER_SEGMENTS_CUBIC = _LINEAR_SEARCH_MAX
+_ORDER_SEGMENTS = _MASKED_SEGMENTS + 1
 
 # The block's work space is one flat array of rows of BLOCK numbers, row r starting at
 # r * _STRIDE: with constant row offsets and loops over all BLOCK columns (a short last
@@ -420,46 +435,64 @@ def _rotation_vector_position(table, k, a, dt):
     return table[k, base, 0] + dt * (table[k, base + 1, 0] + dt * (table[k, base + 2, 0] + dt * table[k, base + 3, 0]))
 
 
-@njit(**_OPTIONS)
-def _rotation_vector_rows(low, high, segments, breaks, table, W):
-    """The minimum-acceleration curve's 12 rows at the block's parameters, pieces
-    ``low..high``, one vectorised pass per piece as in :func:`_cubic_rows`."""
-    if high - low >= _MASKED_SEGMENTS:
+@njit(**_INLINE)
+def _rotation_vector_store(W, j, k, dt, keep, data):
+    """Rows of sample ``j`` <- piece ``k`` of the minimum-acceleration curve at ``dt``, if
+    ``keep`` (a select); ``data = (table,)``."""
+    p, X = _rotation_vector_sample(data[0], k, dt)
+    for a in range(3):
+        W[(_P + a) * _STRIDE + j] = _pick(keep, p[a], W[(_P + a) * _STRIDE + j])
+    for e in range(9):
+        W[(_X + e) * _STRIDE + j] = _pick(keep, X[e], W[(_X + e) * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _by_runs(store, count, runs, segments, breaks, W, data):
+    """``store(W, j, k, dt, keep, data)`` for every sample ``j`` of the block (segment ``k``,
+    offset ``dt`` in it), as :func:`_group_block` grouped them: one pass per run with
+    ``k`` a loop constant; masked runs pass over the whole block, each keeping its
+    own segment's samples (``keep``, a select); with no runs, each sample its own
+    segment. ``store`` is inlined, so every pass is one vectorisable loop."""
+    if count == 0:
         for j in range(BLOCK):
             k = segments[j]
-            p, X = _rotation_vector_sample(table, k, W[_T * _STRIDE + j] - breaks[k])
-            for a in range(3):
-                W[(_P + a) * _STRIDE + j] = p[a]
-            for e in range(9):
-                W[(_X + e) * _STRIDE + j] = X[e]
+            store(W, j, k, W[_T * _STRIDE + j] - breaks[k], True, data)
         return
-    for k in range(low, high + 1):
-        for j in range(BLOCK):
-            keep = (k == low) | (segments[j] == k)
-            p, X = _rotation_vector_sample(table, k, W[_T * _STRIDE + j] - breaks[k])
-            for a in range(3):
-                W[(_P + a) * _STRIDE + j] = _pick(keep, p[a], W[(_P + a) * _STRIDE + j])
-            for e in range(9):
-                W[(_X + e) * _STRIDE + j] = _pick(keep, X[e], W[(_X + e) * _STRIDE + j])
+    masked = _masked(runs)
+    for run in range(count):
+        k, a, length = _run(runs, run)
+        origin = breaks[k]
+        if masked:
+            for j in range(BLOCK):
+                store(W, j, k, W[_T * _STRIDE + j] - origin, (run == 0) | (segments[j] == k), data)
+            continue
+        if length == BLOCK:
+            for j in range(BLOCK):
+                store(W, j, k, W[_T * _STRIDE + j] - origin, True, data)
+            continue
+        for i in range(length):
+            store(W, a + i, k, W[_T * _STRIDE + a + i] - origin, True, data)
 
 
 @njit(**_OPTIONS)
-def _block_segments(t, start, m, breaks, segments, W, hint):
-    """Copy the block's parameters into row ``_T`` (a short block repeats its last
-    one) and find their segments into ``segments``. Returns the lowest and the
-    highest segment of the block.
+def _group_block(m, breaks, segments, runs, W, hint):
+    """Group the block's parameters (row ``_T``, :func:`_load_parameters`) by segment;
+    returns the number of runs (0: none, see below).
 
-    Sorted ``t`` mostly gives blocks inside one segment: one vectorised test
-    finds them, with no search per sample. Otherwise, up to
-    ``_LINEAR_SEARCH_MAX`` segments, each sample's segment is a vectorised
-    count of the breaks below it, else a search from the previous sample's.
+    Run ``r`` covers positions ``runs[0, r]:runs[0, r + 1]``, all in segment
+    ``runs[1, r]`` (the last run also covers the padding, up to BLOCK): every
+    curve evaluates each run in one vectorised pass with its segment's
+    coefficients as loop constants. Sorted ``t`` gives runs: most blocks lie
+    inside one segment (one vectorised test finds them, with no search per
+    sample), and the others' segments rise. Unsorted ``t`` over fewer than
+    ``_MASKED_SEGMENTS`` segments gives one run per segment over the whole
+    block, flagged by ``runs[2, 0] = 1``: a sample is kept from its own
+    segment's pass (``segments[j]``). Over more, no runs: each sample then
+    gathers the coefficients of its ``segments[j]``.
     """
-    for j in range(m):
-        W[_T * _STRIDE + j] = t[start + j]
-    for j in range(m, BLOCK):
-        W[_T * _STRIDE + j] = t[start + m - 1]
+    runs[2, 0] = 0
     last = breaks.size - 2
-    k = segment(breaks, t[start], hint)
+    k = segment(breaks, W[_T * _STRIDE], hint)
     lo = breaks[k] if k > 0 else -np.inf
     hi = breaks[k + 1] if k < last else np.inf
     inside = 0
@@ -467,27 +500,100 @@ def _block_segments(t, start, m, breaks, segments, W, hint):
         value = W[_T * _STRIDE + j]
         inside += _pick((value >= lo) & (value < hi), 1, 0)
     if inside == BLOCK:
+        runs[0, 0], runs[1, 0], runs[0, 1] = 0, k, BLOCK
+        return 1
+    _find_segments(m, breaks, segments, W, k)
+    rising = 0
+    for j in range(1, BLOCK):
+        rising += _pick(segments[j] >= segments[j - 1], 1, 0)
+    if rising == BLOCK - 1:
+        count = 0
         for j in range(BLOCK):
-            segments[j] = k
-        return k, k
-    if last < _LINEAR_SEARCH_MAX:
-        for j in range(BLOCK):
-            segments[j] = 0
-        for index in range(1, last + 1):
-            edge = breaks[index]
-            for j in range(BLOCK):
-                segments[j] += _pick(W[_T * _STRIDE + j] >= edge, 1, 0)
-    else:
-        for j in range(m):
-            k = segment(breaks, t[start + j], k)
-            segments[j] = k
-        for j in range(m, BLOCK):
-            segments[j] = segments[m - 1]
+            if j == 0 or segments[j] != segments[j - 1]:
+                runs[0, count], runs[1, count] = j, segments[j]
+                count += 1
+        runs[0, count] = BLOCK
+        return count
     low, high = segments[0], segments[0]
     for j in range(BLOCK):
         low = min(low, segments[j])
         high = max(high, segments[j])
-    return low, high
+    if high - low >= _MASKED_SEGMENTS:
+        return 0
+    runs[2, 0] = 1
+    for r in range(high - low + 1):
+        runs[0, r], runs[1, r] = 0, low + r
+    runs[0, high - low + 1] = BLOCK
+    return high - low + 1
+
+
+@njit(**_INLINE)
+def _block(t, places, start, m, breaks, segments, runs, W, hint):
+    """Load the block of samples ``start:start + m`` (:func:`_load_parameters`) and group
+    it (:func:`_group_block`); returns the number of runs and the next block's hint."""
+    _load_parameters(t, places, start, m, W)
+    count = _group_block(m, breaks, segments, runs, W, hint)
+    return count, runs[1, count - 1] if count > 0 else segments[m - 1]
+
+
+@njit(**_INLINE)
+def _place(places, i):
+    """Where sample ``i`` of the evaluation order lies in ``t`` and ``out``: ``places[i]``,
+    or ``i`` itself when ``places`` is empty (``t`` evaluated as it comes)."""
+    return places[i] if places.size else i
+
+
+@njit(**_OPTIONS)
+def _load_parameters(t, places, start, m, W):
+    """Row ``_T`` <- the block's parameters, samples ``start:start + m`` of the evaluation
+    order (a short block repeats its last one)."""
+    if places.size:
+        for j in range(m):
+            W[_T * _STRIDE + j] = t[places[start + j]]
+    else:
+        for j in range(m):
+            W[_T * _STRIDE + j] = t[start + j]
+    for j in range(m, BLOCK):
+        W[_T * _STRIDE + j] = W[_T * _STRIDE + m - 1]
+
+
+@njit(**_INLINE)
+def _run(runs, run):
+    """Segment, first position and length of run ``run`` of :func:`_group_block`.
+
+    A run's loops go ``for i in range(length)`` at position ``first + i``: a loop
+    ``for j in range(first, end)`` does not vectorise (numba keeps numpy's
+    negative-index wraparound in its addresses; 8x slower, measured), and the
+    clamp tells the compiler ``first >= 0``."""
+    first = max(runs[0, run], 0)
+    return runs[1, run], first, min(runs[0, run + 1], BLOCK) - first
+
+
+@njit(**_INLINE)
+def _masked(runs):
+    """Whether the runs of :func:`_group_block` are masked passes over the whole block."""
+    return runs[2, 0] != 0
+
+
+@njit(**_OPTIONS)
+def _find_segments(m, breaks, segments, W, hint):
+    """``segments[j]`` <- the segment of the block's sample ``j`` (the padding's is the last
+    sample's): up to ``_LINEAR_SEARCH_MAX`` segments a vectorised count of the breaks
+    below each, else a search from the previous sample's."""
+    if breaks.size - 2 < _LINEAR_SEARCH_MAX:
+        for j in range(BLOCK):
+            segments[j] = 0
+        for index in range(1, breaks.size - 1):
+            edge = breaks[index]
+            for j in range(BLOCK):
+                segments[j] += _pick(W[_T * _STRIDE + j] >= edge, 1, 0)
+        return
+    k = hint
+    for j in range(m):
+        k = segment(breaks, W[_T * _STRIDE + j], k)
+        segments[j] = k
+    for j in range(m, BLOCK):
+        segments[j] = segments[m - 1]
 
 
 @njit(**_INLINE)
@@ -496,23 +602,17 @@ def _cubic_sample(table, k, r, dt):
 
 
 @njit(**_OPTIONS)
-def _cubic_rows(low, high, segments, breaks, table, W):
-    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order),
-    whose segments lie in ``low..high``.
-
-    With few segments in the block (always, for sorted ``t``; for unsorted
-    ``t`` over few keys) each segment is one vectorised pass over the block
-    with its coefficients as loop constants, kept where the sample lies in it;
-    with more, each sample gathers its own coefficients.
-    """
-    if high - low >= _MASKED_SEGMENTS:
-        for j in range(BLOCK):
-            k = segments[j]
-            dt = W[_T * _STRIDE + j] - breaks[k]
-            for r in range(12):
-                W[r * _STRIDE + j] = _cubic_sample(table, k, r, dt)
+def _cubic_rows(count, runs, segments, breaks, table, W):
+    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order), by
+    :func:`_by_runs`, but for masked runs: those are one pass per row, with the
+    coefficients as loop constants (a pass per sample over the 12 rows, selected
+    per row, does not vectorise there: 1.6x the time of the whole unsorted call,
+    measured)."""
+    if not (count > 0 and _masked(runs)):
+        _by_runs(_cubic_store, count, runs, segments, breaks, W, (table,))
         return
-    for k in range(low, high + 1):
+    for run in range(count):
+        k = runs[1, run]
         origin = breaks[k]
         for j in range(BLOCK):
             W[_DT * _STRIDE + j] = W[_T * _STRIDE + j] - origin
@@ -521,7 +621,16 @@ def _cubic_rows(low, high, segments, breaks, table, W):
             for j in range(BLOCK):
                 dt = W[_DT * _STRIDE + j]
                 value = ((c0 * dt + c1) * dt + c2) * dt + c3
-                W[r * _STRIDE + j] = _pick((k == low) | (segments[j] == k), value, W[r * _STRIDE + j])
+                W[r * _STRIDE + j] = _pick((run == 0) | (segments[j] == k), value, W[r * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _cubic_store(W, j, k, dt, keep, data):
+    """Rows of sample ``j`` <- segment ``k`` of a piecewise cubic at ``dt``, if ``keep`` (a
+    select); ``data = (table,)``."""
+    table = data[0]
+    for r in range(12):
+        W[r * _STRIDE + j] = _pick(keep, _cubic_sample(table, k, r, dt), W[r * _STRIDE + j])
 
 
 @njit(**_INLINE)
@@ -543,52 +652,35 @@ def _sine_taylor(y):
 
 
 @njit(**_INLINE)
-def _geodesic_row_terms(W, j, start_time, inverse_length, angle):
-    """``(u, sin(u theta), 1 - cos(u theta))`` of sample ``j`` (``1 - cos = 2 sin^2(phi/2)``:
-    no cancellation)."""
-    u = (W[_T * _STRIDE + j] - start_time) * inverse_length
-    phi = u * angle
+def _geodesic_store(W, j, k, dt, keep, data):
+    """Rows of sample ``j`` <- segment ``k`` of the piecewise geodesic (basis ``[1, sin(u theta),
+    1 - cos(u theta), u]``, ``u = dt / h_k``; ``1 - cos = 2 sin^2(phi/2)``: no cancellation),
+    if ``keep`` (a select); ``data = (table, breaks, angles)``."""
+    table, breaks, angles = data
+    u = dt * (1.0 / (breaks[k + 1] - breaks[k]))
+    phi = u * angles[k]
     half = _sine(0.5 * phi)
-    return u, _sine(phi), 2.0 * half * half
+    sine, versine = _sine(phi), 2.0 * half * half
+    for r in range(12):
+        value = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine + table[k, r, 3] * u
+        W[r * _STRIDE + j] = _pick(keep, value, W[r * _STRIDE + j])
 
 
 @njit(**_OPTIONS)
-def _geodesic_rows(low, high, segments, breaks, table, angles, W):
-    """The piecewise geodesic's 12 rows (basis ``[1, sin(u theta), 1 - cos(u theta), u]``),
-    segments ``low..high``, as :func:`_cubic_rows` does."""
-    if high - low >= _MASKED_SEGMENTS:
-        for j in range(BLOCK):
-            k = segments[j]
-            u, sine, versine = _geodesic_row_terms(W, j, breaks[k], 1.0 / (breaks[k + 1] - breaks[k]),
-                                                   angles[k])
-            for r in range(12):
-                W[r * _STRIDE + j] = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine \
-                    + table[k, r, 3] * u
-        return
-    for k in range(low, high + 1):
-        inverse_length = 1.0 / (breaks[k + 1] - breaks[k])
-        for j in range(BLOCK):
-            u, sine, versine = _geodesic_row_terms(W, j, breaks[k], inverse_length, angles[k])
-            keep = (k == low) | (segments[j] == k)
-            for r in range(12):
-                value = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine + table[k, r, 3] * u
-                W[r * _STRIDE + j] = _pick(keep, value, W[r * _STRIDE + j])
-
-
-@njit(**_OPTIONS)
-def _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights, W):
-    """The 12 evaluated rows of the block at ``t[start:start + m]``: translation, then
-    the rotation block row-major (rows ``_P``, ``_X`` of ``W``); ``segments`` holds
-    the samples' segments, from ``low`` to ``high`` (not for Bezier curves)."""
+def _rows(kind, m, count, runs, segments, breaks, table, extra, weights, W):
+    """The 12 evaluated rows of the block at its parameters (row ``_T``): translation,
+    then the rotation block row-major (rows ``_P``, ``_X`` of ``W``); ``count``,
+    ``runs`` and ``segments`` group the samples by segment (:func:`_group_block`;
+    not for Bezier curves, whose samples keep their places)."""
     if kind == CUBIC:
-        _cubic_rows(low, high, segments, breaks, table, W)
+        _cubic_rows(count, runs, segments, breaks, table, W)
     elif kind == GEODESIC:
-        _geodesic_rows(low, high, segments, breaks, table, extra, W)
+        _by_runs(_geodesic_store, count, runs, segments, breaks, W, (table, breaks, extra))
     elif kind == ROTATION_VECTOR:
-        _rotation_vector_rows(low, high, segments, breaks, table, W)
+        _by_runs(_rotation_vector_store, count, runs, segments, breaks, W, (table,))
     elif table.shape[2] > _BEZIER_DIRECT_MAX:
         for j in range(m):
-            s = (t[start + j] - breaks[0]) / (breaks[1] - breaks[0])
+            s = (W[_T * _STRIDE + j] - breaks[0]) / (breaks[1] - breaks[0])
             bernstein_log_weights(min(max(s, 0.0), 1.0), extra, weights[0])
             for r in range(12):
                 total = 0.0
@@ -596,21 +688,19 @@ def _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights,
                     total += table[0, r, i] * weights[0, i]
                 W[r * _STRIDE + j] = total
     else:
-        _bezier_rows(t, start, m, breaks, table, extra, weights, W)
+        _bezier_rows(breaks, table, extra, weights, W)
 
 
 @njit(**_OPTIONS)
-def _bezier_rows(t, start, m, breaks, table, binomials, weights, W):
-    """A Bezier curve's 12 rows at ``t[start:start + m]``, up to ``_BEZIER_DIRECT_MAX``
+def _bezier_rows(breaks, table, binomials, weights, W):
+    """A Bezier curve's 12 rows at the block's parameters, up to ``_BEZIER_DIRECT_MAX``
     control points: the Bernstein weights ``C(n, i) s^i (1 - s)^(n - i)`` as rows of
     ``weights`` (K, _STRIDE), each by one vectorised pass (the products of
     ``glinterp.splines.BezierCurve``'s numpy path), then each row a sum of K passes."""
     count = table.shape[2]
     origin, inverse_span = breaks[0], 1.0 / (breaks[1] - breaks[0])
-    for j in range(m):
-        W[_T * _STRIDE + j] = min(max((t[start + j] - origin) * inverse_span, 0.0), 1.0)
-    for j in range(m, BLOCK):
-        W[_T * _STRIDE + j] = W[_T * _STRIDE + m - 1]
+    for j in range(BLOCK):
+        W[_T * _STRIDE + j] = min(max((W[_T * _STRIDE + j] - origin) * inverse_span, 0.0), 1.0)
     # weights[i] <- s^i, W[_DT] <- (1 - s)^(n - i) running down from i = n
     for j in range(BLOCK):
         weights[0, j] = 1.0
@@ -644,8 +734,9 @@ def _invert(W):
 
 
 @njit(**_OPTIONS)
-def _first_not_finite(W, m):
-    """Index in the block of the first pose whose translation is not finite, or -1."""
+def _first_not_finite(W, m, start, places):
+    """The lowest index (in ``t``) of the block's samples whose translation is not
+    finite, or -1: position ``j`` is sample ``_place(places, start + j)``."""
     finite = 0
     for j in range(BLOCK):
         # x - x is 0 for a finite x and NaN for inf or NaN: one test for both.
@@ -654,21 +745,24 @@ def _first_not_finite(W, m):
             finite += _pick(value - value == 0.0, 1, 0)
     if finite == 3 * BLOCK:
         return -1
+    first = -1
     for j in range(m):
+        i = _place(places, start + j)
         for a in range(3):
-            if not np.isfinite(W[(_P + a) * _STRIDE + j]):
-                return j
-    return -1
+            if not np.isfinite(W[(_P + a) * _STRIDE + j]) and (first < 0 or i < first):
+                first = i
+    return first
 
 
 @njit(**_OPTIONS)
-def _store(W, m, out, start, gl, inverse):
+def _store(W, m, start, places, out, gl, inverse):
     """Write the block's poses ``[[R, p], [0, 1]]`` (with ``inverse``, ``[[R^T, p]]``:
-    the translation rows then hold ``-R^T p``) into rows ``start:start + m`` of
-    ``out`` (n * 16,): math convention, or column-major when ``gl``."""
+    the translation rows then hold ``-R^T p``) into ``out`` (n * 16,), the sample at
+    position ``j`` into row ``_place(places, start + j)``: math convention,
+    or column-major when ``gl``."""
     transposed = gl != inverse            # entry (a, b) of R goes to 4 b + a
     for j in range(m):
-        o = 16 * (start + j)
+        o = 16 * _place(places, start + j)
         for a in range(3):
             for b in range(3):
                 out[o + (4 * b + a if transposed else 4 * a + b)] = W[(_X + 3 * a + b) * _STRIDE + j]
@@ -678,38 +772,105 @@ def _store(W, m, out, start, gl, inverse):
 
 
 @njit(**_OPTIONS)
-def write_poses(t, kind, breaks, table, extra, out, gl, inverse, project, rejected):
+def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project, rejected):
     """Evaluate, project (if ``project``) and write the poses at ``t`` (n,) into ``out`` (n * 16,).
 
-    ``rejected[i]`` is set to True where the Newton iteration did not accept
-    the sample (its row is garbage; the caller recomputes it exactly).
-    Returns the index of the first sample whose translation is not finite, or -1.
+    ``places`` (n,) is the order of evaluation (:func:`evaluation_order`):
+    sample ``places[i]`` of ``t`` is the ``i``-th evaluated and written to row
+    ``places[i]``; empty, ``t`` is evaluated as it comes. ``rejected[i]`` is set
+    to True where the Newton iteration did not accept sample ``i`` (its row is
+    garbage; the caller recomputes it exactly). Returns the index of a sample
+    whose translation is not finite (the lowest of its block), or -1.
     """
     W = np.empty(_ROWS * _STRIDE)
-    segments = np.zeros(BLOCK, dtype=np.int64)
-    count = table.shape[2]
-    direct = kind == BEZIER and count <= _BEZIER_DIRECT_MAX
-    weights = np.empty((count, _STRIDE)) if direct else np.empty((1, count))
+    segments, runs = _grouping_space()
+    points = table.shape[2]
+    direct = kind == BEZIER and points <= _BEZIER_DIRECT_MAX
+    weights = np.empty((points, _STRIDE)) if direct else np.empty((1, points))
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        low = high = 0
-        if kind != BEZIER:
-            low, high = _block_segments(t, start, m, breaks, segments, W, hint)
-            hint = segments[m - 1]
-        _rows(kind, t, start, m, low, high, segments, breaks, table, extra, weights, W)
+        if kind == BEZIER:
+            _load_parameters(t, places, start, m, W)
+            count = 0
+        else:
+            count, hint = _block(t, places, start, m, breaks, segments, runs, W, hint)
+        _rows(kind, m, count, runs, segments, breaks, table, extra, weights, W)
         _pad(W, m)
         if project:
             _polar_rows(W)
             for j in range(m):
-                rejected[start + j] = W[_ACCEPTED * _STRIDE + j] == 0.0
+                rejected[_place(places, start + j)] = W[_ACCEPTED * _STRIDE + j] == 0.0
         if inverse:
             _invert(W)
-        bad = _first_not_finite(W, m)
+        bad = _first_not_finite(W, m, start, places)
         if bad >= 0:
-            return start + bad
-        _store(W, m, out, start, gl, inverse)
+            return bad
+        _store(W, m, start, places, out, gl, inverse)
     return -1
+
+
+@njit(**_OPTIONS)
+def evaluation_order(t, kind, segments):
+    """The order in which to evaluate ``t`` (n,) on a curve of kind ``kind`` and
+    ``segments`` segments: empty (evaluate ``t`` as it comes) if ``t`` is sorted, the
+    curve a Bezier curve or of few segments (``_ORDER_SEGMENTS``,
+    ``_ORDER_SEGMENTS_CUBIC``), else ``places`` (n,) such that ``t[places]`` is
+    grouped into up to ``_BUCKETS`` equal intervals of ``[min t, max t]`` (a
+    counting sort, O(n)).
+
+    The kernels are fastest on sorted parameters: each block then lies in one
+    segment (one vectorised pass with its coefficients as constants) or a few
+    (found by one search each), and its matrices take alike numbers of Newton
+    steps. In random order over many segments, every sample needs its own
+    search and gathers its own coefficients: natural 3.4x the sorted time at
+    100 keys and 4x at 10^4, the minimum-acceleration curve of the paper's
+    keys (12 pieces) 2.6x (benchmarks/bench.py); grouped, a block's samples
+    lie within a few buckets, nearly as close as sorted ones, for 1.6-2.5x,
+    the reads and writes out of order included. Over few segments the masked
+    passes of :func:`_group_block`, and for cubics over up to 16 the gathers,
+    cost less than that. A full sort is not needed, and ``np.argsort`` costs
+    3x this one. The results do not depend on the order: every sample is
+    computed on its own.
+    """
+    n = t.size
+    fewest = _ORDER_SEGMENTS_CUBIC if kind == CUBIC else _ORDER_SEGMENTS
+    if kind == BEZIER or segments < fewest:
+        return np.empty(0, dtype=np.int64)
+    rising = 0
+    for i in range(1, n):
+        rising += _pick(t[i] >= t[i - 1], 1, 0)
+    if rising == n - 1:
+        return np.empty(0, dtype=np.int64)
+    low, high = t[0], t[0]
+    for i in range(n):
+        low = min(low, t[i])
+        high = max(high, t[i])
+    buckets = min(max(n // _BUCKET_SAMPLES, 1), _BUCKETS)
+    scale = buckets / (high - low) if high > low else 0.0
+    # A span that overflows gives scale 0, a subnormal one an infinite scale: as it comes.
+    if not (scale > 0.0) or not np.isfinite(scale):
+        return np.empty(0, dtype=np.int64)
+    keys = np.empty(n, dtype=np.int64)
+    counts = np.zeros(buckets + 1, dtype=np.int64)
+    for i in range(n):
+        x = (t[i] - low) * scale
+        keys[i] = int(x) if (x >= 0.0) & (x < buckets) else buckets - 1
+        counts[keys[i] + 1] += 1
+    for b in range(buckets):
+        counts[b + 1] += counts[b]
+    places = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        k = keys[i]
+        places[counts[k]] = i
+        counts[k] += 1
+    return places
+
+
+@njit(**_INLINE)
+def _grouping_space():
+    """The work space of :func:`_group_block`: segments and runs."""
+    return np.zeros(BLOCK, dtype=np.int64), np.zeros((3, BLOCK + 1), dtype=np.int64)
 
 
 @njit(**_OPTIONS)
@@ -729,6 +890,9 @@ def polar_batch(M, out, rejected):
                 out[start + j, e] = W[(_X + e) * _STRIDE + j]
 
 
+# The evaluation order "as it comes" of _place.
+_IDENTITY_ORDER = np.empty(0, dtype=np.int64)
+
 # The rates kernel's extra rows, after the pose rows: the ambient rotation block's
 # value and first two derivatives, the translation's derivatives, and the outputs.
 _B0 = _ROWS             # 9 rows each
@@ -740,25 +904,22 @@ _SINGULAR = _OUT + 12   # 1.0 where the sample lies on the projection's singular
 _RATE_ROWS = _SINGULAR + 1
 
 
-@njit(**_OPTIONS)
-def _cubic_jet_rows(low, high, segments, breaks, table, W, order):
-    """Value, first and second derivative of the 12 entries of a piecewise cubic
-    (``table`` (S, 12, 4): rows 0..8 the rotation block, 9..11 the translation) at
-    the block's parameters, one vectorised pass per segment as in :func:`_cubic_rows`."""
-    for k in range(low, high + 1):
-        origin = breaks[k]
-        for e in range(12):
-            c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-            value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
-            first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
-            second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
-            for j in range(BLOCK):
-                keep = (k == low) | (segments[j] == k)
-                dt = W[_T * _STRIDE + j] - origin
-                W[value_row + j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, W[value_row + j])
-                W[first_row + j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, W[first_row + j])
-                if order == 2:
-                    W[second_row + j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, W[second_row + j])
+@njit(**_INLINE)
+def _cubic_jet_store(W, j, k, dt, keep, data):
+    """Value, first and second derivative (``order`` 2) of the 12 entries of segment ``k`` of a
+    piecewise cubic at ``dt`` into the jet rows of sample ``j``, if ``keep`` (a select);
+    ``data = (table, order)``, ``table`` (S, 12, 4): rows 0..8 the rotation block, 9..11
+    the translation."""
+    table, order = data
+    for e in range(12):
+        c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
+        value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
+        first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
+        second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
+        W[value_row + j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, W[value_row + j])
+        W[first_row + j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, W[first_row + j])
+        if order == 2:
+            W[second_row + j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, W[second_row + j])
 
 
 @njit(**_INLINE)
@@ -911,12 +1072,18 @@ def _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejecte
         rejected[i] = W[_ACCEPTED * _STRIDE + j] == 0.0
         if W[_SINGULAR * _STRIDE + j] != 0.0:
             return i
-        for a in range(6):
-            out1[i, a] = W[(_OUT + a) * _STRIDE + j]
-        if order == 2:
-            for a in range(6):
-                out2[i, a] = W[(_OUT + 6 + a) * _STRIDE + j]
+        _store_rates_of(W, j, out1, out2, i, order)
     return -1
+
+
+@njit(**_INLINE)
+def _store_rates_of(W, j, out1, out2, i, order):
+    """Row ``i`` of ``out1`` (and of ``out2`` for order 2) <- sample ``j``'s rows ``_OUT``."""
+    for a in range(6):
+        out1[i, a] = W[(_OUT + a) * _STRIDE + j]
+    if order == 2:
+        for a in range(6):
+            out2[i, a] = W[(_OUT + 6 + a) * _STRIDE + j]
 
 
 @njit(**_OPTIONS)
@@ -936,13 +1103,12 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     :mod:`glinterp.polar_derivatives` for every sample in one branch-free loop.
     """
     W = np.empty(_RATE_ROWS * _STRIDE)
-    segments = np.zeros(BLOCK, dtype=np.int64)
+    segments, runs = _grouping_space()
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        low, high = _block_segments(t, start, m, breaks, segments, W, hint)
-        hint = segments[m - 1]
-        _cubic_jet_rows(low, high, segments, breaks, table, W, order)
+        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, runs, W, hint)
+        _by_runs(_cubic_jet_store, count, runs, segments, breaks, W, (table, order))
         singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
         if singular >= 0:
             return singular
@@ -1001,3 +1167,111 @@ def bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse
         if singular >= 0:
             return singular
     return -1
+
+
+@njit(**_INLINE)
+def _quintic_jet(table, k, base, dt):
+    """``dt (c_1 + c_2 dt + ... + c_5 dt^4)`` (coefficients ``table[k, base..base + 4, 0]``)
+    and its first two derivatives, by Horner as the numpy path."""
+    c1, c2, c3, c4, c5 = (table[k, base, 0], table[k, base + 1, 0], table[k, base + 2, 0],
+                          table[k, base + 3, 0], table[k, base + 4, 0])
+    value = (((c5 * dt + c4) * dt + c3) * dt + c2) * dt + c1
+    first = (((c5 * 5.0 * dt + c4 * 4.0) * dt + c3 * 3.0) * dt + c2 * 2.0) * dt + c1
+    second = ((c5 * 20.0 * dt + c4 * 12.0) * dt + c3 * 6.0) * dt + c2 * 2.0
+    return value * dt, first, second
+
+
+@njit(**_INLINE)
+def _cubic_position_jet(table, k, base, dt):
+    """A cubic ``c_0 + c_1 dt + c_2 dt^2 + c_3 dt^3`` (``table[k, base..base + 3, 0]``) and its
+    first two derivatives."""
+    c0, c1, c2, c3 = table[k, base, 0], table[k, base + 1, 0], table[k, base + 2, 0], table[k, base + 3, 0]
+    return (((c3 * dt + c2) * dt + c1) * dt + c0, (c3 * 3.0 * dt + c2 * 2.0) * dt + c1,
+            c3 * 6.0 * dt + c2 * 2.0)
+
+
+@njit(**_INLINE)
+def _series(coefficients, s):
+    """``sum_q coefficients[q] s^q`` (a tuple: its length is known when compiling, so the
+    loop unrolls and the loop around it stays vectorisable)."""
+    value = coefficients[len(coefficients) - 1]
+    for q in range(len(coefficients) - 2, -1, -1):
+        value = value * s + coefficients[q]
+    return value
+
+
+@njit(**_INLINE)
+def _right_jacobian_terms(s, theta, sine, versine, series, s_small):
+    """``(b, c, db/ds, dc/ds)`` of ``J_r(r) = I - b hat(r) + c hat(r)^2`` (glinterp/min_acceleration.py):
+    ``b = (1 - cos theta) / s``, ``c = (theta - sin theta) / theta^3`` and their
+    s-derivatives in closed form, or their Taylor series (``series``, four tuples)
+    below ``s_small``, where the closed forms cancel. Both are computed and one
+    selected, so that a loop over samples stays branch-free."""
+    small = s < s_small
+    s_ = _pick(small, 1.0, s)
+    theta_ = _pick(small, 1.0, theta)
+    theta3 = s_ * theta_
+    b = _pick(small, _series(series[0], s), versine / s_)
+    c = _pick(small, _series(series[1], s), (theta_ - sine) / theta3)
+    db = _pick(small, _series(series[2], s), (theta_ * sine - 2.0 * versine) / (2.0 * s_ * s_))
+    dc = _pick(small, _series(series[3], s), (versine * theta_ - 3.0 * (theta_ - sine)) / (2.0 * s_ * theta3))
+    return b, c, db, dc
+
+
+@njit(**_INLINE)
+def _rotation_vector_rates_store(W, j, k, dt, keep, data):
+    """Rows ``_OUT`` of sample ``j`` <- the rates of piece ``k`` of the minimum-acceleration
+    curve at ``dt``, if ``keep`` (a select): body velocity ``J_r(r) r'`` and acceleration
+    ``J_r(r) r'' + (dJ_r/dt) r'`` (Sola et al. 2018, eqs. 143-144); ``data = (table,
+    series, s_small, order, world, inverse)``."""
+    table, series, s_small, order, world, inverse = data
+    r0, dr0, ddr0 = _quintic_jet(table, k, 9, dt)
+    r1, dr1, ddr1 = _quintic_jet(table, k, 14, dt)
+    r2, dr2, ddr2 = _quintic_jet(table, k, 19, dt)
+    p0, dp0, ddp0 = _cubic_position_jet(table, k, 24, dt)
+    p1, dp1, ddp1 = _cubic_position_jet(table, k, 28, dt)
+    p2, dp2, ddp2 = _cubic_position_jet(table, k, 32, dt)
+    r, dr, ddr = (r0, r1, r2), (dr0, dr1, dr2), (ddr0, ddr1, ddr2)
+    E, s, theta, sine, versine = exp_terms(r)
+    b, c, db, dc = _right_jacobian_terms(s, theta, sine, versine, series, s_small)
+    Rk = (table[k, 0, 0], table[k, 3, 0], table[k, 6, 0], table[k, 1, 0], table[k, 4, 0], table[k, 7, 0],
+          table[k, 2, 0], table[k, 5, 0], table[k, 8, 0])           # R_k^T, so that the product is R_k E
+    R = transposed_product(Rk, E)
+    ds = 2.0 * (r[0] * dr[0] + r[1] * dr[1] + r[2] * dr[2])
+    db, dc = db * ds, dc * ds
+    r_dr = cross(r, dr)
+    r_r_dr = cross(r, r_dr)
+    w = (dr[0] - b * r_dr[0] + c * r_r_dr[0], dr[1] - b * r_dr[1] + c * r_r_dr[1],
+         dr[2] - b * r_dr[2] + c * r_r_dr[2])
+    alpha = (0.0, 0.0, 0.0)
+    if order == 2:
+        r_ddr = cross(r, ddr)
+        r_r_ddr = cross(r, r_ddr)
+        dr_r_dr = cross(dr, r_dr)
+        alpha = (ddr[0] - b * r_ddr[0] + c * r_r_ddr[0] - db * r_dr[0] + dc * r_r_dr[0] + c * dr_r_dr[0],
+                 ddr[1] - b * r_ddr[1] + c * r_r_ddr[1] - db * r_dr[1] + dc * r_r_dr[1] + c * dr_r_dr[1],
+                 ddr[2] - b * r_ddr[2] + c * r_r_ddr[2] - db * r_dr[2] + dc * r_r_dr[2] + c * dr_r_dr[2])
+    first, second = rate_rows(R, (p0, p1, p2), (dp0, dp1, dp2), (ddp0, ddp1, ddp2), w, alpha, world, inverse)
+    for a in range(6):
+        W[(_OUT + a) * _STRIDE + j] = _pick(keep, first[a], W[(_OUT + a) * _STRIDE + j])
+    if order == 2:
+        for a in range(6):
+            W[(_OUT + 6 + a) * _STRIDE + j] = _pick(keep, second[a], W[(_OUT + 6 + a) * _STRIDE + j])
+
+
+@njit(**_OPTIONS)
+def rotation_vector_block_rates(t, breaks, table, series, s_small, order, world, inverse, out1, out2):
+    """Rates of the minimum-acceleration curve ``R_k exp(hat(r(dt)))`` in the block layout
+    (arguments as ``glinterp.rate_kernels.rotation_vector_rates``; ``table`` the pose
+    kernel's (P, 36, 1), ``series`` four tuples): per block, the samples grouped by
+    piece (:func:`_group_block`), then one branch-free pass per run."""
+    W = np.empty(_RATE_ROWS * _STRIDE)
+    segments, runs = _grouping_space()
+    hint = 0
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
+        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, runs, W, hint)
+        _by_runs(_rotation_vector_rates_store, count, runs, segments, breaks, W,
+                 (table, series, s_small, order, world, inverse))
+        for j in range(m):
+            _store_rates_of(W, j, out1, out2, start + j, order)

@@ -121,9 +121,10 @@ _C_SERIES = [1 / 6, -1 / 120, 1 / 5040, -1 / 362880, 1 / 39916800, -1 / 62270208
 _DB_SERIES = [k * c for k, c in enumerate(_B_SERIES)][1:]
 _DC_SERIES = [k * c for k, c in enumerate(_C_SERIES)][1:]
 _D_SERIES = [1 / 12, 1 / 720, 1 / 30240, 1 / 1209600, 1 / 47900160]
-# b, c, db/ds, dc/ds zero-padded to one length, for the compiled rates (glinterp/rate_kernels.py).
-_SERIES = np.array([series + [0.0] * (len(_B_SERIES) - len(series))
-                    for series in (_B_SERIES, _C_SERIES, _DB_SERIES, _DC_SERIES)])
+# b, c, db/ds, dc/ds zero-padded to one length, for the compiled rates (glinterp/kernels.py):
+# tuples, whose length the compiler knows, so that it unrolls the loops over them.
+_SERIES = tuple(tuple(series + [0.0] * (len(_B_SERIES) - len(series)))
+                for series in (_B_SERIES, _C_SERIES, _DB_SERIES, _DC_SERIES))
 
 
 class MinAccelerationCurve:
@@ -234,7 +235,6 @@ class MinAccelerationCurve:
         # The same table for the compiled kernel (glinterp/kernels.py): (P, 36, 1).
         self._kernel = (KERNEL_ROTATION_VECTOR, np.ascontiguousarray(self.breaks, dtype=np.float64),
                         np.ascontiguousarray(self._table.T[:, :, None]), np.zeros(1))
-        self._rate_table = np.ascontiguousarray(self._table.T)        # (P, 36), for the rates kernel
 
     # ------------------------------------------------------------------
     # Build
@@ -467,8 +467,9 @@ class MinAccelerationCurve:
         if self.period is not None:          # as _lookup
             t = self.domain[0] + np.mod(t - self.domain[0], self.period - self.domain[0])
         out = [np.empty((t.size, 6)) for _ in range(order)]
-        rate_kernels.rotation_vector_rates(np.ascontiguousarray(t), self._kernel[1], self._rate_table, _SERIES,
-                                           _TAYLOR_S, order, frame == "world", bool(inverse), out[0], out[-1])
+        rate_kernels.rotation_vector_rates(np.ascontiguousarray(t), self._kernel[1], self._kernel[2],
+                                           _SERIES, _TAYLOR_S, order, frame == "world", bool(inverse),
+                                           out[0], out[-1])
         return out
 
 

@@ -48,8 +48,8 @@ except ImportError:        # importable (and its doctests run) without the extra
     def njit(*args, **options):   # backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
 
-from .kernels import (BLOCK, bernstein_log_weights, bezier_block_rates, cross, exp_terms, polar_block,
-                      projection_rates, rate_rows, segment, transposed_product)
+from .kernels import (BLOCK, bernstein_log_weights, bezier_block_rates, polar_block, projection_rates, rate_rows,
+                      rotation_vector_block_rates, segment)
 
 __all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 
@@ -202,77 +202,14 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
 
 
 @njit(**_OPTIONS)
-def _rotation_terms(r, s_small, series):
-    """``exp(hat(r))`` (row-major 9-tuple, :func:`glinterp.kernels.exp_terms`) and
-    ``(b, c, db/ds, dc/ds)`` of ``J_r(r)`` (glinterp/min_acceleration.py):
-    ``b = (1 - cos theta) / s``, ``c = (theta - sin theta) / theta^3`` and their
-    s-derivatives in closed form, or their Taylor series below ``s_small``.
-    """
-    E, s, theta, sine, versine = exp_terms(r)
-    if s < s_small:
-        b, c, db, dc = series[0, -1], series[1, -1], series[2, -1], series[3, -1]
-        for q in range(series.shape[1] - 2, -1, -1):
-            b = b * s + series[0, q]
-            c = c * s + series[1, q]
-            db = db * s + series[2, q]
-            dc = dc * s + series[3, q]
-        return E, (b, c, db, dc)
-    theta3 = s * theta
-    return E, (versine / s, (theta - sine) / theta3, (theta * sine - 2.0 * versine) / (2.0 * s * s),
-               (versine * theta - 3.0 * (theta - sine)) / (2.0 * s * theta3))
-
-
-@njit(**_OPTIONS)
 def rotation_vector_rates(t, breaks, table, series, s_small, order, world, inverse, out1, out2):
     """Rates of the minimum-acceleration curve ``R_k exp(hat(r(dt)))`` with a cubic translation.
 
-    ``t`` already wrapped into a closed loop's period; ``table`` (P, 36):
-    ``R_k`` (9), the coefficients of ``dt^1 .. dt^5`` of ``r`` (3 x 5), of
-    ``dt^0 .. dt^3`` of ``p`` (3 x 4); ``series`` (4, L): the Taylor series
-    in ``s`` of ``b, c, db/ds, dc/ds`` (ascending, zero-padded), used below
-    ``s_small``.
+    ``t`` already wrapped into a closed loop's period; ``table`` (P, 36, 1),
+    the pose kernel's: ``R_k`` (9), the coefficients of ``dt^1 .. dt^5`` of
+    ``r`` (3 x 5), of ``dt^0 .. dt^3`` of ``p`` (3 x 4); ``series``: four
+    tuples, the Taylor series in ``s`` of ``b, c, db/ds, dc/ds`` (ascending),
+    used below ``s_small``. In the block layout of
+    :func:`glinterp.kernels.rotation_vector_block_rates`, vectorised across samples.
     """
-    jet = np.empty((6, 3))            # r, r', r'', p, p', p''
-    k = 0
-    for i in range(t.size):
-        k = segment(breaks, t[i], k)
-        dt = t[i] - breaks[k]
-        for a in range(3):
-            base = 9 + 5 * a            # r = sum_q c_q dt^(q + 1), Horner as the numpy path
-            value = table[k, base + 4]
-            first = table[k, base + 4] * 5.0
-            second = table[k, base + 4] * 5.0 * 4.0
-            for q in range(3, -1, -1):
-                value = value * dt + table[k, base + q]
-                first = first * dt + table[k, base + q] * (q + 1.0)
-                if q >= 1:
-                    second = second * dt + table[k, base + q] * (q + 1.0) * q
-            jet[0, a], jet[1, a], jet[2, a] = value * dt, first, second
-            base = 24 + 4 * a
-            jet[3, a] = ((table[k, base + 3] * dt + table[k, base + 2]) * dt + table[k, base + 1]) * dt \
-                + table[k, base]
-            jet[4, a] = (table[k, base + 3] * 3.0 * dt + table[k, base + 2] * 2.0) * dt + table[k, base + 1]
-            jet[5, a] = table[k, base + 3] * 6.0 * dt + table[k, base + 2] * 2.0
-        r, dr, ddr = (jet[0, 0], jet[0, 1], jet[0, 2]), (jet[1, 0], jet[1, 1], jet[1, 2]), \
-            (jet[2, 0], jet[2, 1], jet[2, 2])
-        E, (b, c, db, dc) = _rotation_terms(r, s_small, series)
-        Rk = (table[k, 0], table[k, 3], table[k, 6], table[k, 1], table[k, 4], table[k, 7], table[k, 2],
-              table[k, 5], table[k, 8])           # R_k^T, so that _tmul gives R_k E
-        R = transposed_product(Rk, E)
-        ds = 2 * (r[0] * dr[0] + r[1] * dr[1] + r[2] * dr[2])
-        db, dc = db * ds, dc * ds
-        r_dr = cross(r, dr)
-        r_r_dr = cross(r, r_dr)
-        w = (dr[0] - b * r_dr[0] + c * r_r_dr[0], dr[1] - b * r_dr[1] + c * r_r_dr[1],
-             dr[2] - b * r_dr[2] + c * r_r_dr[2])
-        alpha = (0.0, 0.0, 0.0)
-        if order == 2:
-            r_ddr = cross(r, ddr)
-            r_r_ddr = cross(r, r_ddr)
-            dr_r_dr = cross(dr, r_dr)
-            alpha = (ddr[0] - b * r_ddr[0] + c * r_r_ddr[0] - db * r_dr[0] + dc * r_r_dr[0] + c * dr_r_dr[0],
-                     ddr[1] - b * r_ddr[1] + c * r_r_ddr[1] - db * r_dr[1] + dc * r_r_dr[1] + c * dr_r_dr[1],
-                     ddr[2] - b * r_ddr[2] + c * r_r_ddr[2] - db * r_dr[2] + dc * r_r_dr[2] + c * dr_r_dr[2])
-        first, second = rate_rows(R, (jet[3, 0], jet[3, 1], jet[3, 2]), (jet[4, 0], jet[4, 1], jet[4, 2]),
-                                   (jet[5, 0], jet[5, 1], jet[5, 2]), w, alpha, world, inverse)
-        _store_rates(out1, out2, i, first, second, order)
+    rotation_vector_block_rates(t, breaks, table, series, s_small, order, world, inverse, out1, out2)

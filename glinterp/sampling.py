@@ -372,8 +372,8 @@ class PoseWriter:
         from . import kernels
         kind, breaks, table, extra = self._kernel
         rejected = np.zeros(t.size, dtype=bool)
-        first_bad = kernels.write_poses(t, kind, breaks, table, extra, flat.reshape(-1), gl, inverse,
-                                        self._exact is not None, rejected)
+        first_bad = kernels.write_poses(t, kernels.evaluation_order(t, kind, breaks.size - 1), kind, breaks, table, extra,
+                                        flat.reshape(-1), gl, inverse, self._exact is not None, rejected)
         if first_bad >= 0:
             _check_translations(np.full((3, 1), np.inf), t[first_bad:first_bad + 1])
         return np.flatnonzero(rejected)

@@ -97,6 +97,51 @@ def test_backends_agree_with_many_keys(method):
     assert_backends_agree(lambda it: it(np.random.default_rng(2).uniform(*it.domain, 5000)), interp)
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("method", glinterp.METHODS)
+@pytest.mark.parametrize("count", [5, 60])
+@pytest.mark.parametrize("option", ["plain", "inverse"])
+def test_unsorted_t_gives_the_sorted_poses_bit_for_bit(backend, method, count, option):
+    # The kernels evaluate unsorted t over many segments in a bucketed order
+    # (kernels.evaluation_order) and over few in place by masked passes; repeats, the
+    # keys' times and both ends included. Every sample is computed on its own.
+    if method == "min_acceleration" and option == "inverse" or method == "bezier" and count > 5:
+        count = min(count, 30)
+    interp = random_interpolator(method, count=count, seed=count, **OPTIONS[option])
+    low, high = interp.domain
+    key_times = interp.times[(interp.times >= low) & (interp.times <= high)]
+    t = np.concatenate([np.linspace(low, high, 9001), np.full(300, 0.5 * (low + high)), key_times])
+    places = np.random.default_rng(count).permutation(t.size)
+    ordered = under(backend, interp, t)
+    assert np.array_equal(under(backend, interp, t[places]), ordered[places])
+    assert np.array_equal(under(backend, interp, t[::-1]), ordered[::-1])
+
+
+def test_evaluation_order_groups_unsorted_t_into_buckets():
+    from glinterp import kernels
+    rng = np.random.default_rng(4)
+    for n in (2, 17, 1000, 100_000):
+        t = rng.uniform(-3.0, 5.0, n)
+        places = kernels.evaluation_order(t, kernels.CUBIC, 100)
+        assert np.array_equal(np.sort(places), np.arange(n))
+        grouped = t[places]
+        # Each sample lies at most one bucket width below every sample before it.
+        width = (t.max() - t.min()) / min(max(n // 16, 1), 4096)
+        assert (np.maximum.accumulate(grouped) - grouped).max() <= width * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("t, segments", [
+    (np.linspace(0.0, 1.0, 1000), 100),                   # sorted: evaluated as it comes
+    (np.random.default_rng(0).random(1000), 3),           # few segments: masked passes do better
+    (np.empty(0), 100), (np.array([2.0]), 100), (np.full(50, 3.0), 100),
+    (np.array([1e308, -1e308, 0.0] * 40), 100),            # the span overflows: as it comes
+    (np.array([0.0, 5e-324, 0.0] * 40), 100),             # a subnormal span: its scale overflows
+])
+def test_evaluation_order_keeps_t_as_it_comes(t, segments):
+    from glinterp import kernels
+    assert kernels.evaluation_order(t, kernels.CUBIC, segments).size == 0
+
+
 @pytest.mark.parametrize("scale", [1e-150, 1e-60, 1e60, 1e150])
 def test_backends_agree_at_extreme_translation_scales(scale):
     keys = random_rigid(np.random.default_rng(4), 6, spread=1.0)

@@ -31,7 +31,17 @@ def same_interpolator(a, b):
     assert a.W.tobytes() == b.W.tobytes()
     assert np.float64(a.tension).tobytes() == np.float64(b.tension).tobytes()
     if len(a) >= 4:
-        assert a.sample(17).tobytes() == b.sample(17).tobytes()
+        assert sampled(a) == sampled(b)
+
+
+def sampled(interp):
+    """``sample(17)``'s bytes, or the error it raises: the minimum-acceleration solver
+    refuses some random key sets (glinterp/min_acceleration.py says when), and a loaded
+    copy must then refuse them alike."""
+    try:
+        return interp.sample(17).tobytes()
+    except glinterp.GlinterpError as error:
+        return str(error)
 
 
 @settings(max_examples=60, deadline=None)
