@@ -26,7 +26,7 @@ import numpy as np
 
 from .backends import backend
 from .errors import GlinterpError
-from .sampling import CHUNK, scatter_rows
+from .sampling import CHUNK, scatter_rows, sorting_order
 
 __all__ = ["as_workers", "cpu_count", "write_parallel", "rates_parallel"]
 
@@ -157,10 +157,10 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
     # bits; the numpy path's curve rows are one BLAS product per chunk, so its pieces
     # must hold the chunks one writer would: sort once, as that writer does.
     if backend() != "numba" and not np.all(t[1:] >= t[:-1]):
-        order = np.argsort(t)
+        order, sorted_t = sorting_order(t)
         flags["zeroed"] = False
         sorted_out = np.empty_like(out)
-        write_parallel(curve, t[order], sorted_out, workers, **flags)
+        write_parallel(curve, sorted_t, sorted_out, workers, **flags)
         scatter_rows(out, order, sorted_out)
         return
     chunks = -(-n // CHUNK)

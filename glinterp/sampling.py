@@ -30,7 +30,7 @@ from .errors import GlinterpError
 
 __all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows",
            "newton_rotations", "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER", "KERNEL_ROTATION_VECTOR",
-           "write_compiled", "scatter_rows"]
+           "write_compiled", "scatter_rows", "sorting_order"]
 
 #: Curve kinds of the compiled kernels (:mod:`glinterp.kernels`): a piecewise
 #: cubic (``PPoly`` coefficients), the piecewise geodesic, a Bezier curve, a
@@ -383,12 +383,16 @@ class PoseWriter:
 
         Unsorted ``t`` is sorted once (one chunk of output then comes from a
         few segments, one BLAS product each) and each chunk scattered back.
+        The sort is exact, not a coarser grouping that would also give each
+        chunk few segments: a sample's rows are one column of a BLAS product,
+        and OpenBLAS rounds a column differently with the run's length and
+        the column's place in it (a run of one sample is even a matrix-vector
+        product), so only the sorted chunks give the sorted evaluation's bits.
         """
         n = t.size
         order = None
         if n > 1 and not np.all(t[1:] >= t[:-1]):
-            order = np.argsort(t)
-            t = t[order]
+            order, t = sorting_order(t)
         rotation_columns, translation_columns, constant_columns = _placement(gl, inverse)
 
         def fill(start, stop, V):
@@ -419,6 +423,67 @@ class PoseWriter:
         bad = _chunks(n, fill, emit, project=self._exact is not None)
         return bad if order is None else order[bad]
 
+
+def sorting_order(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The stable sorting order of ``t``, and ``t`` in that order, by one sort of integer keys.
+
+    Parameters
+    ----------
+    t : ndarray, shape (n,), float64
+        Values to sort (NaN sorts last, though not always in its original order).
+
+    Returns
+    -------
+    order : ndarray of int64, shape (n,)
+        ``np.argsort(t, kind="stable")``: ``t[order]`` is non-decreasing and
+        equal values keep their original order, except that every -0.0
+        comes before every 0.0.
+    sorted_t : ndarray, shape (n,), float64
+        ``t[order]``.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` cannot be read as float64 (numpy's error).
+
+    Notes
+    -----
+    ``np.argsort`` of 100,000 floats costs ~1.3 ms on one core of the
+    development machine (the stable one ~8 ms), ``np.sort`` of as many 64-bit
+    integers ~0.5 ms: numpy's vectorized sort, which only sorts values. So
+    the index rides in the keys: the float's bits mapped to an unsigned
+    integer of the same order (sign bit set for ``t >= 0``, every bit
+    flipped for ``t < 0``), their low ``b = bit_length(n - 1)`` bits replaced
+    by the sample's index. The keys are distinct, so the sort is stable by
+    construction and the low bits of the sorted keys are the order. Values
+    that share all but those low bits (within ``2**b`` ulps of each other:
+    a few pairs among 10^6 uniform random samples) come out in index order
+    rather than value order; one pass finds them, and a stable sort of the
+    nearly sorted values (timsort: a merge of long runs) puts them right.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> order, sorted_t = sorting_order(np.array([0.5, -1.0, 0.5, 0.0, -0.0, 2.0]))
+    >>> order.tolist(), sorted_t.tolist()
+    ([1, 4, 3, 0, 2, 5], [-1.0, -0.0, 0.0, 0.5, 0.5, 2.0])
+    """
+    t = np.ascontiguousarray(t, dtype=np.float64)
+    n = t.size
+    low = np.int64((1 << max((n - 1).bit_length(), 1)) - 1)
+    bits = t.view(np.int64)
+    keys = bits >> 63                       # 0 for t >= 0, -1 (every bit) for t < 0
+    keys |= np.int64(-1 << 63)
+    keys ^= bits
+    keys &= ~low
+    keys |= np.arange(n, dtype=np.int64)
+    keys.view(np.uint64).sort()
+    order = np.bitwise_and(keys, low, out=keys)
+    sorted_t = t[order]
+    if not np.all(sorted_t[1:] >= sorted_t[:-1]):
+        fix = np.argsort(sorted_t, kind="stable")
+        order, sorted_t = order[fix], sorted_t[fix]
+    return order, sorted_t
 
 
 def scatter_rows(out: np.ndarray, where: np.ndarray, rows: np.ndarray) -> None:

@@ -131,3 +131,82 @@ def test_workers_give_identical_results(evaluation_backend, workers, n):
     gl = interp.getGLInterpolation(n, dtype=np.float32, workers=workers)
     assert np.array_equal(gl, interp.getGLInterpolation(n, dtype=np.float32))
 
+
+
+# The sort of unsorted t (glinterp/sampling.py sorting_order) and what it must keep: the
+# chunks of the sorted evaluation, sample for sample, since a sample's curve rows are one
+# column of a BLAS product whose rounding depends on the run around it.
+
+def _ulps_above(x, count):
+    """``count`` consecutive floats from ``x`` up."""
+    return (np.full(count, x).view(np.int64) + np.arange(count)).view(np.float64)
+
+
+@pytest.mark.parametrize("case", ["shuffled", "uniform", "ties", "signs", "within_ulps", "tiny"])
+def test_sorting_order_is_the_stable_argsort(case):
+    rng = np.random.default_rng(60)
+    t = {"shuffled": rng.permutation(np.linspace(-2.0, 3.0, 100_003)),
+         # 2**20 samples: some pairs share all but the low 20 bits (the fix-up path)
+         "uniform": rng.uniform(0.0, 1.0, 1 << 20),
+         "ties": rng.choice(np.linspace(0.0, 1.0, 7), 50_000),
+         "signs": rng.choice([-np.inf, -3.5, -1e-300, -0.0, 0.0, 5e-324, 2.0, np.inf], 20_000),
+         # one key bucket, descending: the keys alone would give the reverse order
+         "within_ulps": _ulps_above(1.0, 4096)[::-1].copy(),
+         "tiny": np.array([0.25])}[case]
+    order, sorted_t = glinterp.sampling.sorting_order(t)
+    expected = np.argsort(t, kind="stable")
+    if case == "signs":      # -0.0 == 0.0, but every -0.0 sorts first (documented)
+        expected = np.lexsort((np.signbit(t) == 0, t))
+        assert np.array_equal(np.signbit(t[order]), np.signbit(t[expected]))
+    assert order.dtype == np.int64 and np.array_equal(order, expected)
+    assert np.array_equal(sorted_t, t[expected])
+
+
+def test_sorting_order_of_no_samples():
+    order, sorted_t = glinterp.sampling.sorting_order(np.empty(0))
+    assert order.shape == sorted_t.shape == (0,)
+
+
+@pytest.mark.parametrize("method", ["natural", "bezier", "geodesic"])
+def test_repeated_t_gives_the_stably_sorted_poses_bit_for_bit(evaluation_backend, method):
+    # Ties around chunk boundaries, the domain's ends among them: equal t in different
+    # runs need not get the same bits (the geodesic's t = 1 does not), so the sorted
+    # evaluation these are compared with is that of the stably sorted t.
+    interp = glinterp.paper_interpolator(method)
+    rng = np.random.default_rng(61)
+    t = rng.choice(np.linspace(*interp.domain, 37), 3 * CHUNK + 5)
+    order = np.argsort(t, kind="stable")
+    expected = interp(t[order])
+    got = np.empty_like(expected)
+    got[order] = expected
+    assert np.array_equal(interp(t), got)
+    assert np.array_equal(interp(t, workers=2), got)
+
+
+@pytest.mark.parametrize("n", [CHUNK + 1, 2 * CHUNK + 1])
+def test_a_single_sample_chunk_and_run_match_the_sorted_poses(evaluation_backend, n):
+    # The last chunk holds one sample (evaluated on its own, not by a BLAS product), and
+    # 0.5, alone in the segment [1/3, 2/3], is a run of one sample (a matrix-vector
+    # product) inside the chunk before it.
+    interp = glinterp.paper_interpolator("natural")
+    t = np.concatenate([np.linspace(0.0, 0.3, n - 2), [0.5, 0.9]])
+    perm = np.random.default_rng(62).permutation(n)
+    assert np.array_equal(interp(t[perm]), interp(np.sort(t))[np.argsort(np.argsort(t[perm]))])
+
+
+def test_many_uniform_samples_give_the_sorted_poses_bit_for_bit(evaluation_backend):
+    # 2**19 + 7 uniform samples: some pairs are within the sort keys' resolution.
+    interp = glinterp.paper_interpolator("natural")
+    t = np.random.default_rng(63).uniform(*interp.domain, (1 << 19) + 7)
+    order = np.argsort(t, kind="stable")
+    expected = interp(t[order])
+    got = interp(t)
+    assert np.array_equal(got[order], expected)
+
+
+def test_shuffled_t_gives_the_sorted_rates_bit_for_bit(evaluation_backend):
+    interp = glinterp.paper_interpolator("natural")
+    t = np.linspace(*interp.domain, 2 * CHUNK + 123)
+    perm = np.random.default_rng(64).permutation(t.size)
+    for workers in (1, 2):
+        assert np.array_equal(interp(t[perm], order=1, workers=workers), interp(t, order=1)[perm])
