@@ -220,8 +220,8 @@ def rates_parallel(rates, t: np.ndarray, count: int, workers: int, *, chunk: int
     """
     n = t.size
     if chunk is not None and n > chunk and not np.all(t[1:] >= t[:-1]):
-        order = np.argsort(t, kind="stable")
-        sorted_rates = rates_parallel(rates, t[order], count, workers, chunk=chunk)
+        order, sorted_t = sorting_order(t)
+        sorted_rates = rates_parallel(rates, sorted_t, count, workers, chunk=chunk)
         out = [np.empty_like(values) for values in sorted_rates]
         for target, values in zip(out, sorted_rates):
             target[order] = values
