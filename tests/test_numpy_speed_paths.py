@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 import glinterp
 from glinterp import _polar
+from glinterp.curve_derivatives import RATE_CHUNK
 from glinterp.sampling import CHUNK
 
 from _reference import entries, from_entries, svd_project_se3, svd_project_so3
@@ -205,8 +206,10 @@ def test_many_uniform_samples_give_the_sorted_poses_bit_for_bit(evaluation_backe
 
 
 def test_shuffled_t_gives_the_sorted_rates_bit_for_bit(evaluation_backend):
+    # Beyond one chunk of rates the numpy path sorts (glinterp/parallel.py rates_parallel);
+    # within one it evaluates t as it comes, with other bits.
     interp = glinterp.paper_interpolator("natural")
-    t = np.linspace(*interp.domain, 2 * CHUNK + 123)
+    t = np.linspace(*interp.domain, RATE_CHUNK + 123)
     perm = np.random.default_rng(64).permutation(t.size)
     for workers in (1, 2):
         assert np.array_equal(interp(t[perm], order=1, workers=workers), interp(t, order=1)[perm])
