@@ -155,21 +155,29 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
         return
     # The compiled kernels compute every sample on its own, so any cut gives the same
     # bits; the numpy path's curve rows are one BLAS product per chunk, so its pieces
-    # must hold the chunks one writer would: sort once, as that writer does.
+    # must hold the chunks one writer would: sort once, as that writer does, and have
+    # each piece write its chunks one at a time into a buffer of one chunk, scattered
+    # into place (the writer's own loop; a sorted copy of the whole output would cost
+    # more in page faults, ~5 ms per 100,000 poses here, than the rest of the sort).
+    order = None
     if backend() != "numba" and not np.all(t[1:] >= t[:-1]):
-        order, sorted_t = sorting_order(t)
+        order, t = sorting_order(t)
         flags["zeroed"] = False
-        sorted_out = np.empty_like(out)
-        write_parallel(curve, sorted_t, sorted_out, workers, **flags)
-        scatter_rows(out, order, sorted_out)
-        return
     chunks = -(-n // CHUNK)
     bounds = [min(n, CHUNK * (chunks * p // pieces)) for p in range(pieces + 1)]
 
     def piece(p):
         lo, hi = bounds[p], bounds[p + 1]
-        if hi > lo:
+        if hi <= lo:
+            return
+        if order is None:
             curve.write(t[lo:hi], out[lo:hi], **flags)
+            return
+        buffer = np.empty((min(CHUNK, hi - lo),) + out.shape[1:], dtype=out.dtype)
+        for start in range(lo, hi, CHUNK):
+            stop = min(start + CHUNK, hi)
+            curve.write(t[start:stop], buffer[:stop - start], **flags)
+            scatter_rows(out, order[start:stop], buffer[:stop - start])
 
     pool = _pool(pieces)
     for future in [pool.submit(piece, p) for p in range(pieces)]:

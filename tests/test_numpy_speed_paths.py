@@ -213,3 +213,24 @@ def test_shuffled_t_gives_the_sorted_rates_bit_for_bit(evaluation_backend):
     perm = np.random.default_rng(64).permutation(t.size)
     for workers in (1, 2):
         assert np.array_equal(interp(t[perm], order=1, workers=workers), interp(t, order=1)[perm])
+
+
+@pytest.mark.parametrize("layout", ["gl32", "inverse"])
+def test_write_parallel_scatters_shuffled_t_like_one_writer(evaluation_backend, layout):
+    # Each piece writes its chunks through a one-chunk buffer scattered into place:
+    # every layout of the output, any workers, the sorted evaluation's bits.
+    from glinterp.geodesic import GeodesicCurve
+    from glinterp.parallel import write_parallel
+    interp = glinterp.paper_interpolator("geodesic")
+    curve = GeodesicCurve(interp.times, interp.keys)
+    n = 3 * CHUNK + 17
+    t = np.random.default_rng(65).uniform(*curve.domain, n)
+    shape, dtype, flags = {"gl32": ((n, 16), np.float32, {"gl": True}),
+                           "inverse": ((n, 4, 4), np.float64, {"inverse": True})}[layout]
+    order = np.argsort(t, kind="stable")
+    expected = np.empty(shape, dtype)
+    curve.write(t[order], expected, **flags)
+    for workers in (1, 2, 3):
+        out = np.zeros(shape, dtype)
+        write_parallel(curve, t, out, workers, zeroed=True, **flags)
+        assert np.array_equal(out[order], expected), workers
