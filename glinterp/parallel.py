@@ -157,8 +157,8 @@ def write_parallel(curve, t: np.ndarray, out: np.ndarray, workers: int, **flags)
     # bits; the numpy path's curve rows are one BLAS product per chunk, so its pieces
     # must hold the chunks one writer would: sort once, as that writer does, and have
     # each piece write its chunks one at a time into a buffer of one chunk, scattered
-    # into place (the writer's own loop; a sorted copy of the whole output would cost
-    # more in page faults, ~5 ms per 100,000 poses here, than the rest of the sort).
+    # into place, as that writer does too (a sorted copy of the whole output, scattered
+    # at the end, cost ~5 ms of page faults per 100,000 poses here).
     order = None
     if backend() != "numba" and not np.all(t[1:] >= t[:-1]):
         order, t = sorting_order(t)
