@@ -293,15 +293,18 @@ def _power_basis(dt, degree, nu):
     return out
 
 
-def _rows(breaks, table, t, order):
-    """Entry rows (12, m) of derivatives 0..order at ``t``."""
+def _rows(breaks, table, t, order, runs=True):
+    """Entry rows (12, m) of derivatives 0..order at ``t``: one BLAS product per run of
+    samples in one segment (with ``runs``, where the runs are long), else each sample
+    on its own (a gather and a sum in a fixed order, whose result for a sample does
+    not depend on the others; a BLAS product's rounding depends on its run's length)."""
     S, _, width = table.shape
     degree = width - 1
     k = np.clip(np.searchsorted(breaks, t, side="right") - 1, 0, S - 1)
     dt = t - breaks[k]
     bases = [_power_basis(dt, degree, nu) for nu in range(order + 1)]
     cuts = np.flatnonzero(np.diff(k)) + 1
-    if np.all(k[cuts] > k[cuts - 1]) and (cuts.size + 1) * _RUN_MIN <= t.size:
+    if runs and np.all(k[cuts] > k[cuts - 1]) and (cuts.size + 1) * _RUN_MIN <= t.size:
         out = [np.empty((12, t.size)) for _ in range(order + 1)]
         edges = [0] + cuts.tolist() + [t.size]
         for lo, hi in zip(edges[:-1], edges[1:]):
@@ -310,17 +313,28 @@ def _rows(breaks, table, t, order):
                 np.matmul(segment, bases[nu][:, lo:hi], out=out[nu][:, lo:hi])
         return out
     gathered = np.transpose(table, (1, 2, 0))[:, :, k]                  # (12, width, m)
-    return [np.einsum("rbm,bm->rm", gathered, basis) for basis in bases]
+    return [_sum_of_products(gathered, basis) for basis in bases]
 
 
-def _projected_chunks(breaks, table, t, order):
-    """Per chunk of ``t``: (start, stop, (Q, [Q, Q', ...], w, P, [p, p', ...])) in SoA layout."""
+def _sum_of_products(gathered, basis):
+    """``sum_b gathered[:, b] * basis[b]``, (12, m), added in the order of ``b``. Not
+    ``np.einsum``, which picks its loop by the arrays' shapes: for one sample it added
+    the four products in another order than for many (rounding differed, measured)."""
+    out = gathered[:, 0] * basis[0]
+    for b in range(1, basis.shape[0]):
+        out += gathered[:, b] * basis[b]
+    return out
+
+
+def _projected_chunks(breaks, table, t, order, runs=True):
+    """Per chunk of ``t``: (start, stop, (Q, [Q, Q', ...], w, P, [p, p', ...])) in SoA layout
+    (``runs`` as for :func:`_rows`)."""
     E = np.empty((5, 3, CHUNK))
     work = np.empty((2, 3, 3, CHUNK))
     for start in range(0, t.size, CHUNK):
         stop = min(start + CHUNK, t.size)
         m = stop - start
-        rows = _rows(breaks, table, t[start:stop], order)
+        rows = _rows(breaks, table, t[start:stop], order, runs)
         B = [r[:9].reshape(3, 3, m) for r in rows]
         Em = E[:, :, :m]
         Em[:3] = B[0]
@@ -416,7 +430,9 @@ def _rates_compiled(breaks, table, t, order, frame, inverse):
                                    out[0], out[-1], rejected)
     if singular >= 0:
         return _rates_numpy(breaks, table, t, order, frame, inverse)     # raises its error
-    _recompute(out, rejected, lambda bad: _rates_numpy(breaks, table, flat[bad], order, frame, inverse))
+    # Each sample on its own (runs=False): the rejected ones differ with the cut into workers.
+    _recompute(out, rejected, lambda bad: _rates_numpy(breaks, table, flat[bad], order, frame, inverse,
+                                                       runs=False))
     return out
 
 
@@ -428,27 +444,37 @@ def _recompute(out, rejected, exact):
             rates[bad] = values
 
 
-def _rates_numpy(breaks, table, t, order, frame, inverse):
+def _rates_numpy(breaks, table, t, order, frame, inverse, runs=True):
     out = [np.empty((t.size, 6)) for _ in range(order)]
-    for start, stop, (Q, _, w, P, p) in _projected_chunks(breaks, table, t, order):
+    for start, stop, (Q, _, w, P, p) in _projected_chunks(breaks, table, t, order, runs):
         for k in range(1, order + 1):
             angular = float(math.factorial(k)) * w[k]           # body rate of N (order k - 1)
             if inverse:
-                q = [np.einsum("jim,jm->im", Q, x) for x in p]  # Q^T p^(j)
+                q = [_apply(Q, x, transpose=True) for x in p]  # Q^T p^(j)
                 linear = -q[k]
                 for j in range(1, k + 1):
                     factor = math.comb(k, j) * math.factorial(j)
-                    linear -= factor * np.einsum("jim,jm->im", P[j], q[k - j])
+                    linear -= factor * _apply(P[j], q[k - j], transpose=True)
                 if frame == "world":
                     angular = -angular
                 else:
-                    angular = -np.einsum("ijm,jm->im", Q, angular)
+                    angular = -_apply(Q, angular)
             else:
                 linear = p[k]
                 if frame == "world":
-                    angular = np.einsum("ijm,jm->im", Q, angular)
+                    angular = _apply(Q, angular)
             out[k - 1][start:stop, :3] = angular.T
             out[k - 1][start:stop, 3:] = linear.T
+    return out
+
+
+def _apply(M, x, transpose=False):
+    """``M x`` (or ``M^T x``) per sample, ``M`` (3, 3, m), ``x`` (3, m), added in a fixed order
+    (as :func:`_sum_of_products`, for the same reason)."""
+    column = (lambda j: M[j]) if transpose else (lambda j: M[:, j])
+    out = column(0) * x[0]
+    out += column(1) * x[1]
+    out += column(2) * x[2]
     return out
 
 

@@ -6,8 +6,8 @@ Imported lazily, on the first evaluation under the ``"numba"`` backend
 time), later processes load the cached machine code.
 
 Each kernel is a plain loop over blocks of :data:`BLOCK` samples: find the
-samples' segments (as runs of one segment each: :func:`_group_block`; unsorted
-``t`` over many segments is first grouped by :func:`evaluation_order`),
+samples' segments (:func:`_group_block`; unsorted ``t`` over many segments is
+first grouped by :func:`evaluation_order`),
 evaluate the 12 rows of the curve (translation, then the
 rotation block row-major, as in :mod:`glinterp.sampling`), project the
 rotation block by the scaled Newton polar iteration of :mod:`glinterp._polar`
@@ -23,9 +23,8 @@ The block is structure of arrays: one row of ``BLOCK`` numbers per entry, so
 that every pass is one loop along the block that the compiler vectorises
 across samples (4 doubles per AVX2 instruction; a pass over a block holds its
 nine matrix entries in registers). What keeps the loops vectorised, each
-measured: constant row offsets and loops from 0 (a short block is padded; a
-run's loops index a view that starts at the run), no Python-semantics
-division checks (``error_model="numpy"``), the
+measured: constant row offsets and full-block trip counts (a short block is
+padded), no Python-semantics division checks (``error_model="numpy"``), the
 ``llvm.sqrt`` intrinsic instead of libm's ``sqrt``, selects instead of
 branches, integer instead of float counters, a polynomial sine for the
 geodesic, and a row stride that is not a multiple of 4 KB. Every kernel
@@ -74,7 +73,7 @@ from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEO
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
 __all__ = ["BLOCK", "polar_block", "write_poses", "evaluation_order", "polar_batch", "cubic_rates", "bezier_block_rates",
-           "rotation_vector_block_rates", "segment",
+           "geodesic_block_rates", "rotation_vector_block_rates", "segment",
            "sine_of", "exp_terms", "bernstein_log_weights",
            "projection_rates",
            "rate_rows", "skew_solve", "transposed_product", "apply", "cross"]
@@ -109,9 +108,10 @@ _LINEAR_SEARCH_MAX = 16
 # Below this determinant (relative to scale^3) tr(S) I - S is singular to working
 # precision: the numpy path's test (glinterp/polar_derivatives.py).
 _SINGULAR_DET = 1e-13
-# A block whose samples are out of order over fewer segments than this is evaluated one
-# segment at a time over the whole block (vectorised passes, each sample kept from its
-# own segment's); over more, each sample gathers its own coefficients.
+# A block whose samples lie in at most this many segments (up to this many apart, when
+# out of order) is evaluated one segment at a time over the whole block (vectorised
+# passes, each sample kept from its own segment's); beyond, each sample gathers its own
+# coefficients.
 _MASKED_SEGMENTS = 4
 # evaluation_order's buckets: at most _BUCKETS (its counts stay in L1), and about
 # _BUCKET_SAMPLES samples each, so that a block spans a few buckets only.
@@ -148,6 +148,12 @@ _STRIDE = BLOCK + 8
 # stays IEEE (no reassociation; NaN and inf honoured).
 _OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 _INLINE = dict(_OPTIONS, inline="always")
+# The rate kernels round every operation on its own (no contraction): their per-sample
+# bodies are too large for the compiler to vectorise whole, and it fused a multiply and
+# an add in some unrolled copies of a loop body but not in others, so that a sample's
+# rates changed in the last bit with its place in the block, and so with the cut into
+# workers (measured). Rounded one operation at a time, every copy gives the same bits.
+_RATE_OPTIONS = dict(cache=True, nogil=True, error_model="numpy")
 
 
 @njit(**_OPTIONS)
@@ -447,50 +453,41 @@ def _rotation_vector_store(W, j, k, dt, keep, data):
 
 
 @njit(**_INLINE)
-def _by_runs(store, count, runs, segments, breaks, W, data):
+def _by_segment(store, count, passes, segments, breaks, W, data):
     """``store(W, j, k, dt, keep, data)`` for every sample ``j`` of the block (segment ``k``,
-    offset ``dt`` in it), as :func:`_group_block` grouped them: one pass per run with
-    ``k`` a loop constant; masked runs pass over the whole block, each keeping its
-    own segment's samples (``keep``, a select); with no runs, each sample its own
-    segment. ``store`` is inlined, so every pass is one vectorisable loop."""
+    offset ``dt`` in it), in the ``count`` passes of :func:`_group_block`: each a loop
+    over the whole block with ``k`` a loop constant, whose samples keep its values
+    (``keep``, a select) if they lie in ``k`` (the first pass writes all); with no
+    passes, each sample in its own segment. ``store`` is inlined, so every pass is
+    one vectorisable loop."""
     if count == 0:
         for j in range(BLOCK):
             k = segments[j]
             store(W, j, k, W[_T * _STRIDE + j] - breaks[k], True, data)
         return
-    masked = _masked(runs)
-    for run in range(count):
-        k, a, length = _run(runs, run)
+    for p in range(count):
+        k = passes[p]
         origin = breaks[k]
-        if masked:
-            for j in range(BLOCK):
-                store(W, j, k, W[_T * _STRIDE + j] - origin, (run == 0) | (segments[j] == k), data)
-            continue
-        if length == BLOCK:
-            for j in range(BLOCK):
-                store(W, j, k, W[_T * _STRIDE + j] - origin, True, data)
-            continue
-        for i in range(length):
-            store(W, a + i, k, W[_T * _STRIDE + a + i] - origin, True, data)
+        for j in range(BLOCK):
+            store(W, j, k, W[_T * _STRIDE + j] - origin, (p == 0) | (segments[j] == k), data)
 
 
 @njit(**_OPTIONS)
-def _group_block(m, breaks, segments, runs, W, hint):
-    """Group the block's parameters (row ``_T``, :func:`_load_parameters`) by segment;
-    returns the number of runs (0: none, see below).
+def _group_block(m, breaks, segments, passes, W, hint):
+    """The segments of the block's parameters (row ``_T``, :func:`_load_parameters`):
+    returns how many passes evaluate the block, one per segment in ``passes``, or 0.
 
-    Run ``r`` covers positions ``runs[0, r]:runs[0, r + 1]``, all in segment
-    ``runs[1, r]`` (the last run also covers the padding, up to BLOCK): every
-    curve evaluates each run in one vectorised pass with its segment's
-    coefficients as loop constants. Sorted ``t`` gives runs: most blocks lie
-    inside one segment (one vectorised test finds them, with no search per
-    sample), and the others' segments rise. Unsorted ``t`` over fewer than
-    ``_MASKED_SEGMENTS`` segments gives one run per segment over the whole
-    block, flagged by ``runs[2, 0] = 1``: a sample is kept from its own
-    segment's pass (``segments[j]``). Over more, no runs: each sample then
-    gathers the coefficients of its ``segments[j]``.
+    One pass: every sample lies in segment ``passes[0]`` (most blocks of sorted
+    ``t``; one vectorised test finds them, with no search per sample). Several
+    (up to ``_MASKED_SEGMENTS``): each pass runs over the whole block with its
+    segment's coefficients as loop constants, and a sample keeps the values of
+    its own segment's (``segments[j]``). None: each sample gathers the
+    coefficients of its ``segments[j]``. Every pass and the gathers are loops
+    over all BLOCK samples: then every sample is computed by the same
+    vectorised code wherever it lies in the block (a loop over part of the block
+    leaves a remainder to scalar code, whose fused multiply-adds need not round
+    as the vector code's do: results then changed with the cut into workers).
     """
-    runs[2, 0] = 0
     last = breaks.size - 2
     k = segment(breaks, W[_T * _STRIDE], hint)
     lo = breaks[k] if k > 0 else -np.inf
@@ -500,19 +497,20 @@ def _group_block(m, breaks, segments, runs, W, hint):
         value = W[_T * _STRIDE + j]
         inside += _pick((value >= lo) & (value < hi), 1, 0)
     if inside == BLOCK:
-        runs[0, 0], runs[1, 0], runs[0, 1] = 0, k, BLOCK
+        passes[0] = k
         return 1
     _find_segments(m, breaks, segments, W, k)
     rising = 0
     for j in range(1, BLOCK):
         rising += _pick(segments[j] >= segments[j - 1], 1, 0)
-    if rising == BLOCK - 1:
+    if rising == BLOCK - 1:           # sorted: the distinct segments, in order
         count = 0
         for j in range(BLOCK):
             if j == 0 or segments[j] != segments[j - 1]:
-                runs[0, count], runs[1, count] = j, segments[j]
+                if count == _MASKED_SEGMENTS:
+                    return 0
+                passes[count] = segments[j]
                 count += 1
-        runs[0, count] = BLOCK
         return count
     low, high = segments[0], segments[0]
     for j in range(BLOCK):
@@ -520,20 +518,18 @@ def _group_block(m, breaks, segments, runs, W, hint):
         high = max(high, segments[j])
     if high - low >= _MASKED_SEGMENTS:
         return 0
-    runs[2, 0] = 1
-    for r in range(high - low + 1):
-        runs[0, r], runs[1, r] = 0, low + r
-    runs[0, high - low + 1] = BLOCK
+    for p in range(high - low + 1):
+        passes[p] = low + p
     return high - low + 1
 
 
 @njit(**_INLINE)
-def _block(t, places, start, m, breaks, segments, runs, W, hint):
-    """Load the block of samples ``start:start + m`` (:func:`_load_parameters`) and group
-    it (:func:`_group_block`); returns the number of runs and the next block's hint."""
+def _block(t, places, start, m, breaks, segments, passes, W, hint):
+    """Load the block of samples ``start:start + m`` (:func:`_load_parameters`) and find its
+    passes (:func:`_group_block`); returns their number and the next block's hint."""
     _load_parameters(t, places, start, m, W)
-    count = _group_block(m, breaks, segments, runs, W, hint)
-    return count, runs[1, count - 1] if count > 0 else segments[m - 1]
+    count = _group_block(m, breaks, segments, passes, W, hint)
+    return count, passes[count - 1] if count > 0 else segments[m - 1]
 
 
 @njit(**_INLINE)
@@ -555,24 +551,6 @@ def _load_parameters(t, places, start, m, W):
             W[_T * _STRIDE + j] = t[start + j]
     for j in range(m, BLOCK):
         W[_T * _STRIDE + j] = W[_T * _STRIDE + m - 1]
-
-
-@njit(**_INLINE)
-def _run(runs, run):
-    """Segment, first position and length of run ``run`` of :func:`_group_block`.
-
-    A run's loops go ``for i in range(length)`` at position ``first + i``: a loop
-    ``for j in range(first, end)`` does not vectorise (numba keeps numpy's
-    negative-index wraparound in its addresses; 8x slower, measured), and the
-    clamp tells the compiler ``first >= 0``."""
-    first = max(runs[0, run], 0)
-    return runs[1, run], first, min(runs[0, run + 1], BLOCK) - first
-
-
-@njit(**_INLINE)
-def _masked(runs):
-    """Whether the runs of :func:`_group_block` are masked passes over the whole block."""
-    return runs[2, 0] != 0
 
 
 @njit(**_OPTIONS)
@@ -602,17 +580,16 @@ def _cubic_sample(table, k, r, dt):
 
 
 @njit(**_OPTIONS)
-def _cubic_rows(count, runs, segments, breaks, table, W):
-    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order), by
-    :func:`_by_runs`, but for masked runs: those are one pass per row, with the
-    coefficients as loop constants (a pass per sample over the 12 rows, selected
-    per row, does not vectorise there: 1.6x the time of the whole unsorted call,
-    measured)."""
-    if not (count > 0 and _masked(runs)):
-        _by_runs(_cubic_store, count, runs, segments, breaks, W, (table,))
+def _cubic_rows(count, passes, segments, breaks, table, W):
+    """A piecewise cubic's 12 rows at the block's parameters (scipy ``PPoly`` order), in the
+    passes of :func:`_by_segment`, but each pass one loop per row with the coefficients
+    as loop constants (one loop over the 12 rows per sample, selected per row, does not
+    vectorise in the masked passes: 1.6x the time of the whole unsorted call, measured)."""
+    if count == 0:
+        _by_segment(_cubic_store, count, passes, segments, breaks, W, (table,))
         return
-    for run in range(count):
-        k = runs[1, run]
+    for p in range(count):
+        k = passes[p]
         origin = breaks[k]
         for j in range(BLOCK):
             W[_DT * _STRIDE + j] = W[_T * _STRIDE + j] - origin
@@ -621,7 +598,7 @@ def _cubic_rows(count, runs, segments, breaks, table, W):
             for j in range(BLOCK):
                 dt = W[_DT * _STRIDE + j]
                 value = ((c0 * dt + c1) * dt + c2) * dt + c3
-                W[r * _STRIDE + j] = _pick((run == 0) | (segments[j] == k), value, W[r * _STRIDE + j])
+                W[r * _STRIDE + j] = _pick((p == 0) | (segments[j] == k), value, W[r * _STRIDE + j])
 
 
 @njit(**_INLINE)
@@ -657,27 +634,32 @@ def _geodesic_store(W, j, k, dt, keep, data):
     1 - cos(u theta), u]``, ``u = dt / h_k``; ``1 - cos = 2 sin^2(phi/2)``: no cancellation),
     if ``keep`` (a select); ``data = (table, breaks, angles)``."""
     table, breaks, angles = data
-    u = dt * (1.0 / (breaks[k + 1] - breaks[k]))
-    phi = u * angles[k]
-    half = _sine(0.5 * phi)
-    sine, versine = _sine(phi), 2.0 * half * half
+    u, sine, versine = _geodesic_terms(breaks, angles, k, dt)
     for r in range(12):
         value = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine + table[k, r, 3] * u
         W[r * _STRIDE + j] = _pick(keep, value, W[r * _STRIDE + j])
 
 
+@njit(**_INLINE)
+def _geodesic_terms(breaks, angles, k, dt):
+    """``(u, sin(u theta_k), 1 - cos(u theta_k))`` at ``dt`` in segment ``k``."""
+    u = dt * (1.0 / (breaks[k + 1] - breaks[k]))
+    phi = u * angles[k]
+    half = _sine(0.5 * phi)
+    return u, _sine(phi), 2.0 * half * half
+
+
 @njit(**_OPTIONS)
-def _rows(kind, m, count, runs, segments, breaks, table, extra, weights, W):
+def _rows(kind, m, count, passes, segments, breaks, table, extra, weights, W):
     """The 12 evaluated rows of the block at its parameters (row ``_T``): translation,
     then the rotation block row-major (rows ``_P``, ``_X`` of ``W``); ``count``,
-    ``runs`` and ``segments`` group the samples by segment (:func:`_group_block`;
-    not for Bezier curves, whose samples keep their places)."""
+    ``passes`` and ``segments`` from :func:`_group_block` (not for Bezier curves)."""
     if kind == CUBIC:
-        _cubic_rows(count, runs, segments, breaks, table, W)
+        _cubic_rows(count, passes, segments, breaks, table, W)
     elif kind == GEODESIC:
-        _by_runs(_geodesic_store, count, runs, segments, breaks, W, (table, breaks, extra))
+        _by_segment(_geodesic_store, count, passes, segments, breaks, W, (table, breaks, extra))
     elif kind == ROTATION_VECTOR:
-        _by_runs(_rotation_vector_store, count, runs, segments, breaks, W, (table,))
+        _by_segment(_rotation_vector_store, count, passes, segments, breaks, W, (table,))
     elif table.shape[2] > _BEZIER_DIRECT_MAX:
         for j in range(m):
             s = (W[_T * _STRIDE + j] - breaks[0]) / (breaks[1] - breaks[0])
@@ -783,7 +765,7 @@ def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project
     whose translation is not finite (the lowest of its block), or -1.
     """
     W = np.empty(_ROWS * _STRIDE)
-    segments, runs = _grouping_space()
+    segments, passes = _grouping_space()
     points = table.shape[2]
     direct = kind == BEZIER and points <= _BEZIER_DIRECT_MAX
     weights = np.empty((points, _STRIDE)) if direct else np.empty((1, points))
@@ -794,8 +776,8 @@ def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project
             _load_parameters(t, places, start, m, W)
             count = 0
         else:
-            count, hint = _block(t, places, start, m, breaks, segments, runs, W, hint)
-        _rows(kind, m, count, runs, segments, breaks, table, extra, weights, W)
+            count, hint = _block(t, places, start, m, breaks, segments, passes, W, hint)
+        _rows(kind, m, count, passes, segments, breaks, table, extra, weights, W)
         _pad(W, m)
         if project:
             _polar_rows(W)
@@ -869,8 +851,8 @@ def evaluation_order(t, kind, segments):
 
 @njit(**_INLINE)
 def _grouping_space():
-    """The work space of :func:`_group_block`: segments and runs."""
-    return np.zeros(BLOCK, dtype=np.int64), np.zeros((3, BLOCK + 1), dtype=np.int64)
+    """The work space of :func:`_group_block`: the samples' segments and the passes'."""
+    return np.zeros(BLOCK, dtype=np.int64), np.zeros(_MASKED_SEGMENTS, dtype=np.int64)
 
 
 @njit(**_OPTIONS)
@@ -1037,7 +1019,7 @@ def projection_rates(Q, B0, B1, B2, order):
 
 
 
-@njit(**_OPTIONS)
+@njit(**_RATE_OPTIONS)
 def _rates_pass(W, order, world, inverse):
     """Rows ``_OUT``: the rates of every sample of the block (see :func:`cubic_rates`),
     one loop along the block; row ``_SINGULAR`` marks the accepted samples on the
@@ -1056,7 +1038,7 @@ def _rates_pass(W, order, world, inverse):
                 W[(_OUT + 6 + a) * _STRIDE + j] = second[a]
 
 
-@njit(**_OPTIONS)
+@njit(**_RATE_OPTIONS)
 def _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected):
     """From the block's jets (rows ``_B0.._B2``, ``_P``, ``_DP``): the Newton projection,
     the rates of every sample, and their rows ``start:start + m`` of ``out1``/``out2``
@@ -1086,7 +1068,7 @@ def _store_rates_of(W, j, out1, out2, i, order):
             out2[i, a] = W[(_OUT + 6 + a) * _STRIDE + j]
 
 
-@njit(**_OPTIONS)
+@njit(**_RATE_OPTIONS)
 def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     """Angular and linear rates of a projected piecewise cubic (see
     ``glinterp.curve_derivatives.ppoly_rates``, whose numpy path this follows).
@@ -1103,19 +1085,19 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     :mod:`glinterp.polar_derivatives` for every sample in one branch-free loop.
     """
     W = np.empty(_RATE_ROWS * _STRIDE)
-    segments, runs = _grouping_space()
+    segments, passes = _grouping_space()
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, runs, W, hint)
-        _by_runs(_cubic_jet_store, count, runs, segments, breaks, W, (table, order))
+        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, passes, W, hint)
+        _by_segment(_cubic_jet_store, count, passes, segments, breaks, W, (table, order))
         singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
         if singular >= 0:
             return singular
     return -1
 
 
-@njit(**_OPTIONS)
+@njit(**_RATE_OPTIONS)
 def _bernstein_rows(W, degree, binomials, weights):
     """Rows ``0..degree`` of ``weights``: the Bernstein weights ``C(n, i) s^i (1 - s)^(n - i)``
     of degree ``n = degree`` at the block's parameters ``s`` (row ``_T``), one vectorised
@@ -1133,7 +1115,7 @@ def _bernstein_rows(W, degree, binomials, weights):
             W[_DT * _STRIDE + j] *= 1.0 - W[_T * _STRIDE + j]
 
 
-@njit(**_OPTIONS)
+@njit(**_RATE_OPTIONS)
 def bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse, out1, out2, rejected):
     """Rates of a projected Bezier curve of up to ``_BEZIER_DIRECT_MAX`` control points in
     the block layout of :func:`cubic_rates` (arguments as
@@ -1252,6 +1234,66 @@ def _rotation_vector_rates_store(W, j, k, dt, keep, data):
                  ddr[1] - b * r_ddr[1] + c * r_r_ddr[1] - db * r_dr[1] + dc * r_r_dr[1] + c * dr_r_dr[1],
                  ddr[2] - b * r_ddr[2] + c * r_r_ddr[2] - db * r_dr[2] + dc * r_r_dr[2] + c * dr_r_dr[2])
     first, second = rate_rows(R, (p0, p1, p2), (dp0, dp1, dp2), (ddp0, ddp1, ddp2), w, alpha, world, inverse)
+    _keep_rates(W, j, first, second, order, keep)
+
+
+@njit(**_RATE_OPTIONS)
+def rotation_vector_block_rates(t, breaks, table, series, s_small, order, world, inverse, out1, out2):
+    """Rates of the minimum-acceleration curve ``R_k exp(hat(r(dt)))`` in the block layout
+    (arguments as ``glinterp.rate_kernels.rotation_vector_rates``; ``table`` the pose
+    kernel's (P, 36, 1), ``series`` four tuples): per block, the samples grouped by
+    piece (:func:`_group_block`), then branch-free passes (:func:`_by_segment`)."""
+    _block_rates(t, breaks, _rotation_vector_rates_store, (table, series, s_small, order, world, inverse),
+                 order, out1, out2)
+
+
+@njit(**_INLINE)
+def _block_rates(t, breaks, store, data, order, out1, out2):
+    """Rates of a curve whose rates need no projection, block by block: ``store(W, j, k, dt,
+    keep, data)`` writes sample ``j``'s rows ``_OUT`` (see :func:`_by_segment`)."""
+    W = np.empty(_RATE_ROWS * _STRIDE)
+    segments, passes = _grouping_space()
+    hint = 0
+    for start in range(0, t.size, BLOCK):
+        m = min(BLOCK, t.size - start)
+        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, passes, W, hint)
+        _by_segment(store, count, passes, segments, breaks, W, data)
+        for j in range(m):
+            _store_rates_of(W, j, out1, out2, start + j, order)
+
+
+@njit(**_INLINE)
+def _geodesic_rates_store(W, j, k, dt, keep, data):
+    """Rows ``_OUT`` of sample ``j`` <- the rates of segment ``k`` of the piecewise geodesic at
+    ``dt``, if ``keep`` (a select): the body rate ``log(R_k^T R_{k+1}) / h_k`` and the
+    translation's velocity are constant per segment; ``data = (table, breaks, angles,
+    omegas, order, world, inverse)``."""
+    table, breaks, angles, omegas, order, world, inverse = data
+    u, sine, versine = _geodesic_terms(breaks, angles, k, dt)
+    x = (table[k, 0, 0] + table[k, 0, 1] * sine + table[k, 0, 2] * versine + table[k, 0, 3] * u,
+         table[k, 1, 0] + table[k, 1, 1] * sine + table[k, 1, 2] * versine + table[k, 1, 3] * u,
+         table[k, 2, 0] + table[k, 2, 1] * sine + table[k, 2, 2] * versine + table[k, 2, 3] * u,
+         table[k, 3, 0] + table[k, 3, 1] * sine + table[k, 3, 2] * versine + table[k, 3, 3] * u,
+         table[k, 4, 0] + table[k, 4, 1] * sine + table[k, 4, 2] * versine + table[k, 4, 3] * u,
+         table[k, 5, 0] + table[k, 5, 1] * sine + table[k, 5, 2] * versine + table[k, 5, 3] * u,
+         table[k, 6, 0] + table[k, 6, 1] * sine + table[k, 6, 2] * versine + table[k, 6, 3] * u,
+         table[k, 7, 0] + table[k, 7, 1] * sine + table[k, 7, 2] * versine + table[k, 7, 3] * u,
+         table[k, 8, 0] + table[k, 8, 1] * sine + table[k, 8, 2] * versine + table[k, 8, 3] * u,
+         table[k, 9, 0] + table[k, 9, 1] * sine + table[k, 9, 2] * versine + table[k, 9, 3] * u,
+         table[k, 10, 0] + table[k, 10, 1] * sine + table[k, 10, 2] * versine + table[k, 10, 3] * u,
+         table[k, 11, 0] + table[k, 11, 1] * sine + table[k, 11, 2] * versine + table[k, 11, 3] * u)
+    inverse_length = 1.0 / (breaks[k + 1] - breaks[k])
+    dp = (table[k, 0, 3] * inverse_length, table[k, 1, 3] * inverse_length, table[k, 2, 3] * inverse_length)
+    w = (omegas[k, 0] * inverse_length, omegas[k, 1] * inverse_length, omegas[k, 2] * inverse_length)
+    zero = (0.0, 0.0, 0.0)          # p'' and the body acceleration: constant rates per segment
+    first, second = rate_rows(x[3:], x[:3], dp, zero, w, zero, world, inverse)
+    _keep_rates(W, j, first, second, order, keep)
+
+
+@njit(**_INLINE)
+def _keep_rates(W, j, first, second, order, keep):
+    """Rows ``_OUT`` of sample ``j`` <- the 6-tuples ``first`` (and ``second``, order 2), if
+    ``keep`` (a select)."""
     for a in range(6):
         W[(_OUT + a) * _STRIDE + j] = _pick(keep, first[a], W[(_OUT + a) * _STRIDE + j])
     if order == 2:
@@ -1259,19 +1301,10 @@ def _rotation_vector_rates_store(W, j, k, dt, keep, data):
             W[(_OUT + 6 + a) * _STRIDE + j] = _pick(keep, second[a], W[(_OUT + 6 + a) * _STRIDE + j])
 
 
-@njit(**_OPTIONS)
-def rotation_vector_block_rates(t, breaks, table, series, s_small, order, world, inverse, out1, out2):
-    """Rates of the minimum-acceleration curve ``R_k exp(hat(r(dt)))`` in the block layout
-    (arguments as ``glinterp.rate_kernels.rotation_vector_rates``; ``table`` the pose
-    kernel's (P, 36, 1), ``series`` four tuples): per block, the samples grouped by
-    piece (:func:`_group_block`), then one branch-free pass per run."""
-    W = np.empty(_RATE_ROWS * _STRIDE)
-    segments, runs = _grouping_space()
-    hint = 0
-    for start in range(0, t.size, BLOCK):
-        m = min(BLOCK, t.size - start)
-        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, runs, W, hint)
-        _by_runs(_rotation_vector_rates_store, count, runs, segments, breaks, W,
-                 (table, series, s_small, order, world, inverse))
-        for j in range(m):
-            _store_rates_of(W, j, out1, out2, start + j, order)
+@njit(**_RATE_OPTIONS)
+def geodesic_block_rates(t, breaks, table, angles, omegas, order, world, inverse, out1, out2):
+    """Rates of the piecewise geodesic in the block layout (arguments as
+    ``glinterp.rate_kernels.geodesic_rates``): per block, the samples grouped by
+    segment (:func:`_group_block`), then branch-free passes (:func:`_by_segment`)."""
+    _block_rates(t, breaks, _geodesic_rates_store, (table, breaks, angles, omegas, order, world, inverse),
+                 order, out1, out2)

@@ -48,14 +48,15 @@ except ImportError:        # importable (and its doctests run) without the extra
     def njit(*args, **options):   # backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
 
-from .kernels import (BLOCK, bernstein_log_weights, bezier_block_rates, polar_block, projection_rates, rate_rows,
-                      rotation_vector_block_rates, segment)
+from .kernels import (BLOCK, bernstein_log_weights, bezier_block_rates, geodesic_block_rates, polar_block,
+                      projection_rates, rate_rows, rotation_vector_block_rates)
 
 __all__ = ["bezier_rates", "geodesic_rates", "rotation_vector_rates"]
 
-# As glinterp/kernels.py: no division checks (error_model="numpy": IEEE results, not
-# ZeroDivisionError branches in every loop) and FMA contraction only (no reassociation).
-_OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
+# As the rate kernels of glinterp/kernels.py: no division checks (error_model="numpy":
+# IEEE results, not ZeroDivisionError branches in every loop), and every operation
+# rounded on its own (no contraction: see kernels.py's _RATE_OPTIONS).
+_OPTIONS = dict(cache=True, nogil=True, error_model="numpy")
 _INLINE = dict(_OPTIONS, inline="always")
 
 @njit(**_INLINE)
@@ -179,26 +180,11 @@ def geodesic_rates(t, breaks, table, angles, omegas, order, world, inverse, out1
 
     ``table`` (S, 12, 4): rows 0..2 the translation, 3..11 the rotation
     entries, on the basis ``[1, sin(u theta), 1 - cos(u theta), u]``;
-    ``angles`` (S,) ``theta_k``; ``omegas`` (S, 3) ``log(R_k^T R_{k+1})``.
+    ``angles`` (S,) ``theta_k``; ``omegas`` (S, 3) ``log(R_k^T R_{k+1})``. In the
+    block layout of :func:`glinterp.kernels.geodesic_block_rates`, vectorised
+    across samples.
     """
-    rows = np.empty(12)
-    zero = (0.0, 0.0, 0.0)          # p'' and the body acceleration: constant rates per segment
-    k = 0
-    for i in range(t.size):
-        k = segment(breaks, t[i], k)
-        h = breaks[k + 1] - breaks[k]
-        u = (t[i] - breaks[k]) / h
-        phi = u * angles[k]
-        sine = np.sin(phi)
-        half = np.sin(0.5 * phi)
-        versine = 2.0 * half * half
-        for e in range(12):
-            rows[e] = table[k, e, 0] + table[k, e, 1] * sine + table[k, e, 2] * versine + table[k, e, 3] * u
-        R = (rows[3], rows[4], rows[5], rows[6], rows[7], rows[8], rows[9], rows[10], rows[11])
-        dp = (table[k, 0, 3] / h, table[k, 1, 3] / h, table[k, 2, 3] / h)
-        w = (omegas[k, 0] / h, omegas[k, 1] / h, omegas[k, 2] / h)
-        first, second = rate_rows(R, (rows[0], rows[1], rows[2]), dp, zero, w, zero, world, inverse)
-        _store_rates(out1, out2, i, first, second, order)
+    geodesic_block_rates(t, breaks, table, angles, omegas, order, world, inverse, out1, out2)
 
 
 @njit(**_OPTIONS)

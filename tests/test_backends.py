@@ -117,6 +117,22 @@ def test_unsorted_t_gives_the_sorted_poses_bit_for_bit(backend, method, count, o
     assert np.array_equal(under(backend, interp, t[::-1]), ordered[::-1])
 
 
+@pytest.mark.skipif("numba" not in BACKENDS, reason="numba is not installed (pip install 'glinterp[fast]')")
+@pytest.mark.parametrize("method", glinterp.METHODS)
+def test_a_compiled_sample_does_not_depend_on_its_place_in_a_block(method):
+    # The kernels evaluate 128 samples per block: a sample's pose and rates must come out
+    # the same bits at every place in one, with any neighbours (what makes workers= and
+    # unsorted t exact; glinterp/kernels.py, _RATE_OPTIONS). Not so on the numpy path,
+    # whose curve rows are one BLAS product per run of samples (glinterp/sampling.py).
+    backend = "numba"
+    interp = random_interpolator(method, count=7, seed=11)
+    t = np.linspace(*interp.domain, 1001)
+    for order in (0, 1, 2):
+        whole = under(backend, interp, t, order=order)
+        for shift in range(1, 128):         # every sample at every place in its block
+            assert np.array_equal(under(backend, interp, t[shift:], order=order), whole[shift:]), (shift, order)
+
+
 def test_evaluation_order_groups_unsorted_t_into_buckets():
     from glinterp import kernels
     rng = np.random.default_rng(4)

@@ -43,6 +43,17 @@ def test_look_at_through_pyrr_equals_glu(eye, center, up):
     assert np.allclose(look_at_matrix(eye, center, up), expected, atol=1e-9)
 
 
+@pytest.mark.parametrize("center, up", [
+    ((0.0, 0.0, 4.355995867037804e-293), (0.0, 1.0, 0.0)),   # hypothesis found NaN here (pyrr's squares underflow)
+    ((0.0, 0.0, 3e200), (0.0, 1.0, 0.0)),                    # and they overflow
+    ((1.0, 2.0, 3.0), (0.0, 1e-300, 0.0)),
+    ((1.0, 2.0, 3.0), (0.0, 1e300, 1e299)),
+])
+def test_look_at_at_extreme_scales_equals_glu(center, up):
+    eye, center, up = np.zeros(3), np.array(center), np.array(up)
+    assert np.allclose(look_at_matrix(eye, center, up), glinterp.look_at(eye, center, up), atol=1e-9)
+
+
 @pytest.mark.parametrize("fovy, aspect, near, far", [(35, 4 / 3, 0.1, 100), (90, 1.0, 1, 2), (10, 0.5, 3, 1000)])
 def test_perspective_through_pyrr_equals_glu_perspective(fovy, aspect, near, far):
     assert np.allclose(perspective_matrix(fovy, aspect, near, far), glu_perspective(fovy, aspect, near, far))

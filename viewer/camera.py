@@ -34,8 +34,18 @@ def from_pyrr(matrix):
 
 def look_at_matrix(eye, target, up):
     """GLU's ``gluLookAt`` view matrix (column vectors), through pyrr, shape (4, 4)."""
-    return from_pyrr(matrix44.create_look_at(np.asarray(eye, float), np.asarray(target, float),
-                                             np.asarray(up, float)))
+    eye, target, up = (np.asarray(v, float) for v in (eye, target, up))
+    # pyrr normalises by sqrt(sum(v ** 2)), whose squares underflow below ~1e-154 (NaN
+    # out for a target 1e-293 from the eye) and overflow above ~1e154: it gets the same
+    # directions at unit scale.
+    target = eye + _unit_scaled(target - eye)
+    return from_pyrr(matrix44.create_look_at(eye, target, _unit_scaled(up)))
+
+
+def _unit_scaled(v):
+    """``v`` divided by its largest magnitude (unchanged if that is 0 or not finite)."""
+    largest = np.abs(v).max()
+    return v / largest if 0.0 < largest < np.inf else v
 
 
 def perspective_matrix(fovy, aspect, near, far):
