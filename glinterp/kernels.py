@@ -47,12 +47,16 @@ import numpy as np
 
 try:
     from numba import njit
+    from llvmlite import ir
     from numba.core import types
     from numba.extending import intrinsic
 except ImportError:        # the module stays importable (and its doctests run) without the
     def njit(*args, **options):   # extra; backends.backend() never selects it then
         return args[0] if args and callable(args[0]) else (lambda function: function)
     _sqrt = math.sqrt
+
+    def _fma(a, b, c):
+        return a * b + c
 else:
     @intrinsic
     def _sqrt(typing_context, x):
@@ -66,6 +70,20 @@ else:
             function = builder.module.declare_intrinsic("llvm.sqrt", [arguments[0].type])
             return builder.call(function, arguments)
         return x(x), codegen
+
+    @intrinsic
+    def _fma(typing_context, a, b, c):
+        """``a * b + c`` rounded once (LLVM's ``llvm.fma``; it vectorises): for the rate
+        kernels, which are compiled without contraction (see ``_RATE_OPTIONS``), so that
+        every copy of a loop body fuses the same operations."""
+        if not all(isinstance(x, types.Float) for x in (a, b, c)) or not a == b == c:
+            return None
+
+        def codegen(context, builder, signature, arguments):
+            kind = arguments[0].type
+            function = builder.module.declare_intrinsic("llvm.fma", [kind], ir.FunctionType(kind, [kind] * 3))
+            return builder.call(function, arguments)
+        return a(a, b, c), codegen
 
 
 from . import _polar
@@ -148,11 +166,12 @@ _STRIDE = BLOCK + 8
 # stays IEEE (no reassociation; NaN and inf honoured).
 _OPTIONS = dict(cache=True, nogil=True, error_model="numpy", fastmath={"contract"})
 _INLINE = dict(_OPTIONS, inline="always")
-# The rate kernels round every operation on its own (no contraction): their per-sample
-# bodies are too large for the compiler to vectorise whole, and it fused a multiply and
-# an add in some unrolled copies of a loop body but not in others, so that a sample's
-# rates changed in the last bit with its place in the block, and so with the cut into
-# workers (measured). Rounded one operation at a time, every copy gives the same bits.
+# The rate kernels are compiled without contraction: their per-sample bodies are too
+# large for the compiler to vectorise whole, and with contraction a multiply and an add
+# were fused in some copies of a loop body but not in others, so that a sample's rates
+# changed in the last bit with its place in the block, and so with the cut into workers
+# (measured: tests/test_backends.py tests every place). Their dot products fuse
+# explicitly instead (_fma), the same in every copy, which keeps the speed.
 _RATE_OPTIONS = dict(cache=True, nogil=True, error_model="numpy")
 
 
@@ -589,16 +608,22 @@ def _cubic_rows(count, passes, segments, breaks, table, W):
         _by_segment(_cubic_store, count, passes, segments, breaks, W, (table,))
         return
     for p in range(count):
-        k = passes[p]
-        origin = breaks[k]
-        for j in range(BLOCK):
-            W[_DT * _STRIDE + j] = W[_T * _STRIDE + j] - origin
+        k = _offsets(W, passes[p], breaks)
         for r in range(12):
             c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
             for j in range(BLOCK):
                 dt = W[_DT * _STRIDE + j]
                 value = ((c0 * dt + c1) * dt + c2) * dt + c3
                 W[r * _STRIDE + j] = _pick((p == 0) | (segments[j] == k), value, W[r * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _offsets(W, k, breaks):
+    """Row ``_DT`` <- the block's parameters' offsets in segment ``k``; returns ``k``."""
+    origin = breaks[k]
+    for j in range(BLOCK):
+        W[_DT * _STRIDE + j] = W[_T * _STRIDE + j] - origin
+    return k
 
 
 @njit(**_INLINE)
@@ -886,6 +911,31 @@ _SINGULAR = _OUT + 12   # 1.0 where the sample lies on the projection's singular
 _RATE_ROWS = _SINGULAR + 1
 
 
+@njit(**_OPTIONS)
+def _cubic_jet_rows(count, passes, segments, breaks, table, W, order):
+    """The jet rows of a piecewise cubic (:func:`_cubic_jet_store`) at the block's parameters,
+    in the passes of :func:`_by_segment`, but each pass one loop per entry with the
+    coefficients as loop constants, as :func:`_cubic_rows` does (one loop over the 12
+    entries per sample took 1.2x the whole order-1 call, measured)."""
+    if count == 0:
+        _by_segment(_cubic_jet_store, count, passes, segments, breaks, W, (table, order))
+        return
+    for p in range(count):
+        k = _offsets(W, passes[p], breaks)
+        for e in range(12):
+            c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
+            value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
+            first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
+            second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
+            for j in range(BLOCK):
+                keep = (p == 0) | (segments[j] == k)
+                dt = W[_DT * _STRIDE + j]
+                W[value_row + j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, W[value_row + j])
+                W[first_row + j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, W[first_row + j])
+                if order == 2:
+                    W[second_row + j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, W[second_row + j])
+
+
 @njit(**_INLINE)
 def _cubic_jet_store(W, j, k, dt, keep, data):
     """Value, first and second derivative (``order`` 2) of the 12 entries of segment ``k`` of a
@@ -921,22 +971,28 @@ def _row3(W, row, j):
 
 @njit(**_INLINE)
 def transposed_product(X, Y):
-    """``X^T Y`` for row-major 3x3 9-tuples."""
-    return (X[0] * Y[0] + X[3] * Y[3] + X[6] * Y[6], X[0] * Y[1] + X[3] * Y[4] + X[6] * Y[7],
-            X[0] * Y[2] + X[3] * Y[5] + X[6] * Y[8], X[1] * Y[0] + X[4] * Y[3] + X[7] * Y[6],
-            X[1] * Y[1] + X[4] * Y[4] + X[7] * Y[7], X[1] * Y[2] + X[4] * Y[5] + X[7] * Y[8],
-            X[2] * Y[0] + X[5] * Y[3] + X[8] * Y[6], X[2] * Y[1] + X[5] * Y[4] + X[8] * Y[7],
-            X[2] * Y[2] + X[5] * Y[5] + X[8] * Y[8])
+    """``X^T Y`` for row-major 3x3 9-tuples (each entry two fused multiply-adds)."""
+    return (_dot3(X[0], Y[0], X[3], Y[3], X[6], Y[6]), _dot3(X[0], Y[1], X[3], Y[4], X[6], Y[7]),
+            _dot3(X[0], Y[2], X[3], Y[5], X[6], Y[8]), _dot3(X[1], Y[0], X[4], Y[3], X[7], Y[6]),
+            _dot3(X[1], Y[1], X[4], Y[4], X[7], Y[7]), _dot3(X[1], Y[2], X[4], Y[5], X[7], Y[8]),
+            _dot3(X[2], Y[0], X[5], Y[3], X[8], Y[6]), _dot3(X[2], Y[1], X[5], Y[4], X[8], Y[7]),
+            _dot3(X[2], Y[2], X[5], Y[5], X[8], Y[8]))
+
+
+@njit(**_INLINE)
+def _dot3(a0, b0, a1, b1, a2, b2):
+    """``a0 b0 + a1 b1 + a2 b2`` by two fused multiply-adds."""
+    return _fma(a2, b2, _fma(a1, b1, a0 * b0))
 
 
 @njit(**_INLINE)
 def apply(R, x, transpose):
     """``R x`` (``R^T x`` when ``transpose``): R a row-major 9-tuple, x a 3-tuple."""
     if transpose:
-        return (R[0] * x[0] + R[3] * x[1] + R[6] * x[2], R[1] * x[0] + R[4] * x[1] + R[7] * x[2],
-                R[2] * x[0] + R[5] * x[1] + R[8] * x[2])
-    return (R[0] * x[0] + R[1] * x[1] + R[2] * x[2], R[3] * x[0] + R[4] * x[1] + R[5] * x[2],
-            R[6] * x[0] + R[7] * x[1] + R[8] * x[2])
+        return (_dot3(R[0], x[0], R[3], x[1], R[6], x[2]), _dot3(R[1], x[0], R[4], x[1], R[7], x[2]),
+                _dot3(R[2], x[0], R[5], x[1], R[8], x[2]))
+    return (_dot3(R[0], x[0], R[1], x[1], R[2], x[2]), _dot3(R[3], x[0], R[4], x[1], R[5], x[2]),
+            _dot3(R[6], x[0], R[7], x[1], R[8], x[2]))
 
 
 @njit(**_INLINE)
@@ -973,8 +1029,8 @@ def skew_solve(adjugate, inverse_det, T):
     and ``1 / det``."""
     x, y, z = T[7] - T[5], T[2] - T[6], T[3] - T[1]
     a0, a1, a2, a3, a4, a5 = adjugate
-    return ((a0 * x + a3 * y + a4 * z) * inverse_det, (a3 * x + a1 * y + a5 * z) * inverse_det,
-            (a4 * x + a5 * y + a2 * z) * inverse_det)
+    return (_dot3(a0, x, a3, y, a4, z) * inverse_det, _dot3(a3, x, a1, y, a5, z) * inverse_det,
+            _dot3(a4, x, a5, y, a2, z) * inverse_det)
 
 
 @njit(**_INLINE)
@@ -1090,14 +1146,14 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
         count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, passes, W, hint)
-        _by_segment(_cubic_jet_store, count, passes, segments, breaks, W, (table, order))
+        _cubic_jet_rows(count, passes, segments, breaks, table, W, order)
         singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
         if singular >= 0:
             return singular
     return -1
 
 
-@njit(**_RATE_OPTIONS)
+@njit(**_OPTIONS)
 def _bernstein_rows(W, degree, binomials, weights):
     """Rows ``0..degree`` of ``weights``: the Bernstein weights ``C(n, i) s^i (1 - s)^(n - i)``
     of degree ``n = degree`` at the block's parameters ``s`` (row ``_T``), one vectorised

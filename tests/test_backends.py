@@ -119,18 +119,25 @@ def test_unsorted_t_gives_the_sorted_poses_bit_for_bit(backend, method, count, o
 
 @pytest.mark.skipif("numba" not in BACKENDS, reason="numba is not installed (pip install 'glinterp[fast]')")
 @pytest.mark.parametrize("method", glinterp.METHODS)
-def test_a_compiled_sample_does_not_depend_on_its_place_in_a_block(method):
+@pytest.mark.parametrize("count", [7, 300])
+def test_a_compiled_sample_does_not_depend_on_its_place_in_a_block(method, count):
     # The kernels evaluate 128 samples per block: a sample's pose and rates must come out
     # the same bits at every place in one, with any neighbours (what makes workers= and
     # unsorted t exact; glinterp/kernels.py, _RATE_OPTIONS). Not so on the numpy path,
     # whose curve rows are one BLAS product per run of samples (glinterp/sampling.py).
+    # 7 keys: blocks in one segment and in two; 300: blocks over many (each sample gathers its
+    # own coefficients); shuffled: masked passes, or the bucketed order.
     backend = "numba"
-    interp = random_interpolator(method, count=7, seed=11)
+    count = {"bezier": 7, "min_acceleration": min(count, 40)}.get(method, count)   # their builds grow fast
+    interp = random_interpolator(method, count=count, seed=11)
     t = np.linspace(*interp.domain, 1001)
+    shuffled = np.random.default_rng(count).permutation(t)
     for order in (0, 1, 2):
-        whole = under(backend, interp, t, order=order)
-        for shift in range(1, 128):         # every sample at every place in its block
-            assert np.array_equal(under(backend, interp, t[shift:], order=order), whole[shift:]), (shift, order)
+        for values in (t, shuffled):
+            whole = under(backend, interp, values, order=order)
+            for shift in range(1, 128):         # every sample at every place in its block
+                assert np.array_equal(under(backend, interp, values[shift:], order=order), whole[shift:]), \
+                    (shift, order)
 
 
 def test_evaluation_order_groups_unsorted_t_into_buckets():
