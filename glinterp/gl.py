@@ -652,6 +652,10 @@ def _mult_matrix(gl, matrix, call):
             f"{call}: no OpenGL context is current on PyOpenGL's {type(platform.PLATFORM).__name__} "
             "(create a window/context and make it current first; if your context is EGL, set "
             "PYOPENGL_PLATFORM=egl before importing OpenGL), or pass apply=False to only get the matrix")
+    if _core_profile(GL, GLError):
+        raise GLContextError(
+            f"{call}: the current context is a core profile, which has no fixed-function matrix "
+            "stack; in modern code upload column_major(t) as a uniform, or pass apply=False")
     try:
         GL.glMultMatrixd(to_gl(matrix, np.float64))
     except GLError as exc:
@@ -659,6 +663,18 @@ def _mult_matrix(gl, matrix, call):
             f"{call}: glMultMatrixd failed ({exc.description!r}): the current context has no "
             "fixed-function matrix stack (a core profile?); in modern code upload "
             "column_major(t) as a uniform, or pass apply=False") from exc
+
+
+def _core_profile(GL, GLError):
+    """Whether the current context is a core profile (OpenGL 3.2 and later; older contexts
+    have no profile and fail the query). Asked before glMultMatrixd: through PyOpenGL 4's
+    GLVND dispatch that call is a silent no-op in a core profile, with no GL error to catch
+    (PyOpenGL 3 raised GL_INVALID_OPERATION)."""
+    try:
+        mask = GL.glGetIntegerv(GL.GL_CONTEXT_PROFILE_MASK)
+    except GLError:
+        return False
+    return bool(int(np.asarray(mask).ravel()[0]) & GL.GL_CONTEXT_CORE_PROFILE_BIT)
 
 
 def _column_dtype(dtype):

@@ -38,7 +38,10 @@ class CompatContext:
         except Exception as exc:
             raise ContextUnavailable(f"PyOpenGL's EGL platform does not load ({exc}); "
                                      "install libegl1 and libegl-mesa0") from exc
-        if type(platform.PLATFORM).__name__ != "EGLPlatform":
+        # PyOpenGL 3 picks GLX or EGL once, when imported (EGLPlatform here); PyOpenGL 4's
+        # LinuxPlatform serves both, asking each for the current context at run time.
+        name = type(platform.PLATFORM).__name__
+        if name != "EGLPlatform" and not (name == "LinuxPlatform" and getattr(platform.PLATFORM, "EGL", None)):
             raise ContextUnavailable(
                 f"PyOpenGL was imported with the {type(platform.PLATFORM).__name__} platform before "
                 "tests/legacy_gl.py could set PYOPENGL_PLATFORM=egl")

@@ -39,12 +39,13 @@ def without_pyopengl(monkeypatch):
 
 
 class RecordingGL:
-    """Stands in for PyOpenGL: records glMultMatrixd, reports a context or none."""
+    """Stands in for PyOpenGL: records glMultMatrixd, reports a context or none, and a profile:
+    "compatibility", "core", or None (a context older than OpenGL 3.2 fails the query)."""
 
     class GLError(Exception):
         description = b"invalid operation"
 
-    def __init__(self, context=12345, fail=False):
+    def __init__(self, context=12345, fail=False, profile="compatibility"):
         self.calls = []
         self.fail = fail
         outer = self
@@ -57,6 +58,16 @@ class RecordingGL:
             PLATFORM = Platform()
 
         class GLModule:
+            GL_CONTEXT_PROFILE_MASK = 0x9126
+            GL_CONTEXT_CORE_PROFILE_BIT = 0x1
+
+            @staticmethod
+            def glGetIntegerv(name):
+                assert name == GLModule.GL_CONTEXT_PROFILE_MASK
+                if profile is None:
+                    raise RecordingGL.GLError()
+                return np.array([{"compatibility": 0x2, "core": 0x1}[profile]])
+
             @staticmethod
             def glMultMatrixd(values):
                 if outer.fail:
@@ -368,6 +379,22 @@ def test_a_context_without_matrix_stack_is_named(recording_gl):
     key_two_poses()
     with pytest.raises(ggl.GLContextError, match="core profile"):
         ggl.IglMultInterpolated(0.5)
+
+
+def test_a_core_profile_is_named_before_any_gl_call(recording_gl):
+    # PyOpenGL 4 (GLVND) makes glMultMatrixd a silent no-op there: no GL error to catch.
+    fake = recording_gl(profile="core")
+    key_two_poses()
+    with pytest.raises(ggl.GLContextError, match="is a core profile, which has no fixed-function matrix stack"):
+        ggl.IglMultInterpolated(0.5)
+    assert fake.calls == []
+
+
+def test_a_context_older_than_profiles_gets_the_matrix(recording_gl):
+    fake = recording_gl(profile=None)
+    key_two_poses()
+    ggl.IglMultInterpolated(0.5)
+    assert len(fake.calls) == 1
 
 
 def test_the_core_library_does_not_import_pyopengl():
