@@ -317,7 +317,8 @@ def _rows(breaks, table, t, order, runs=True):
 
 
 def _sum_of_products(gathered, basis):
-    """``sum_b gathered[:, b] * basis[b]``, (12, m), added in the order of ``b``. Not
+    """``sum_b gathered[:, b] * basis[b]`` (``gathered`` (r, B, m), ``basis`` (B, m); the rows
+    at ``t``, or ``M x`` per sample), added in the order of ``b``. Not
     ``np.einsum``, which picks its loop by the arrays' shapes: for one sample it added
     the four products in another order than for many (rounding differed, measured)."""
     out = gathered[:, 0] * basis[0]
@@ -450,31 +451,22 @@ def _rates_numpy(breaks, table, t, order, frame, inverse, runs=True):
         for k in range(1, order + 1):
             angular = float(math.factorial(k)) * w[k]           # body rate of N (order k - 1)
             if inverse:
-                q = [_apply(Q, x, transpose=True) for x in p]  # Q^T p^(j)
+                QT = np.swapaxes(Q, 0, 1)
+                q = [_sum_of_products(QT, x) for x in p]        # Q^T p^(j)
                 linear = -q[k]
                 for j in range(1, k + 1):
                     factor = math.comb(k, j) * math.factorial(j)
-                    linear -= factor * _apply(P[j], q[k - j], transpose=True)
+                    linear -= factor * _sum_of_products(np.swapaxes(P[j], 0, 1), q[k - j])
                 if frame == "world":
                     angular = -angular
                 else:
-                    angular = -_apply(Q, angular)
+                    angular = -_sum_of_products(Q, angular)
             else:
                 linear = p[k]
                 if frame == "world":
-                    angular = _apply(Q, angular)
+                    angular = _sum_of_products(Q, angular)
             out[k - 1][start:stop, :3] = angular.T
             out[k - 1][start:stop, 3:] = linear.T
-    return out
-
-
-def _apply(M, x, transpose=False):
-    """``M x`` (or ``M^T x``) per sample, ``M`` (3, 3, m), ``x`` (3, m), added in a fixed order
-    (as :func:`_sum_of_products`, for the same reason)."""
-    column = (lambda j: M[j]) if transpose else (lambda j: M[:, j])
-    out = column(0) * x[0]
-    out += column(1) * x[1]
-    out += column(2) * x[2]
     return out
 
 

@@ -704,30 +704,33 @@ def _bezier_rows(breaks, table, binomials, weights, W):
     control points: the Bernstein weights ``C(n, i) s^i (1 - s)^(n - i)`` as rows of
     ``weights`` (K, _STRIDE), each by one vectorised pass (the products of
     ``glinterp.splines.BezierCurve``'s numpy path), then each row a sum of K passes."""
-    count = table.shape[2]
+    degree = table.shape[2] - 1
+    _unit_parameters(W, breaks)
+    _bernstein_rows(W, degree, binomials, weights)
+    for r in range(12):
+        _bernstein_sum(W, r * _STRIDE, table, 0, r, degree, weights)
+
+
+@njit(**_INLINE)
+def _unit_parameters(W, breaks):
+    """Row ``_T`` <- the block's parameters mapped onto [0, 1] by the domain ``breaks``
+    (a Bezier curve's), clamped."""
     origin, inverse_span = breaks[0], 1.0 / (breaks[1] - breaks[0])
     for j in range(BLOCK):
         W[_T * _STRIDE + j] = min(max((W[_T * _STRIDE + j] - origin) * inverse_span, 0.0), 1.0)
-    # weights[i] <- s^i, W[_DT] <- (1 - s)^(n - i) running down from i = n
+
+
+@njit(**_INLINE)
+def _bernstein_sum(W, row, table, d, e, degree, weights):
+    """``W[row:row + BLOCK] <- sum_i table[d, e, i] weights[i]``, ``i = 0..degree``, one
+    vectorised pass per control point."""
+    c = table[d, e, 0]
     for j in range(BLOCK):
-        weights[0, j] = 1.0
-        W[_DT * _STRIDE + j] = 1.0
-    for i in range(1, count):
+        W[row + j] = c * weights[0, j]
+    for i in range(1, degree + 1):
+        c = table[d, e, i]
         for j in range(BLOCK):
-            weights[i, j] = weights[i - 1, j] * W[_T * _STRIDE + j]
-    for i in range(count - 1, -1, -1):
-        factor = binomials[i]
-        for j in range(BLOCK):
-            weights[i, j] *= W[_DT * _STRIDE + j] * factor
-            W[_DT * _STRIDE + j] *= 1.0 - W[_T * _STRIDE + j]
-    for r in range(12):
-        c = table[0, r, 0]
-        for j in range(BLOCK):
-            W[r * _STRIDE + j] = c * weights[0, j]
-        for i in range(1, count):
-            c = table[0, r, i]
-            for j in range(BLOCK):
-                W[r * _STRIDE + j] += c * weights[i, j]
+            W[row + j] += c * weights[i, j]
 
 
 @njit(**_OPTIONS)
@@ -1157,7 +1160,7 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
 def _bernstein_rows(W, degree, binomials, weights):
     """Rows ``0..degree`` of ``weights``: the Bernstein weights ``C(n, i) s^i (1 - s)^(n - i)``
     of degree ``n = degree`` at the block's parameters ``s`` (row ``_T``), one vectorised
-    pass each (the products of :func:`_bezier_rows`)."""
+    pass each (the products of ``glinterp.splines.BezierCurve``'s numpy path)."""
     for j in range(BLOCK):
         weights[0, j] = 1.0
         W[_DT * _STRIDE + j] = 1.0
@@ -1180,13 +1183,10 @@ def bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse
     derivative's degree, the Newton projection, then the shared rate recursion."""
     W = np.empty(_RATE_ROWS * _STRIDE)
     weights = np.empty((table.shape[2], _STRIDE))
-    origin, inverse_span = breaks[0], 1.0 / (breaks[1] - breaks[0])
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        for j in range(m):
-            W[_T * _STRIDE + j] = min(max((t[start + j] - origin) * inverse_span, 0.0), 1.0)
-        for j in range(m, BLOCK):
-            W[_T * _STRIDE + j] = W[_T * _STRIDE + m - 1]
+        _load_parameters(t, _IDENTITY_ORDER, start, m, W)
+        _unit_parameters(W, breaks)
         for d in range(order + 1):
             _bernstein_rows(W, degrees[d], factors[d], weights)
             for e in range(12):
@@ -1194,13 +1194,7 @@ def bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse
                     row = (_B0 + 9 * d + e) * _STRIDE
                 else:
                     row = (_P + e - 9) * _STRIDE if d == 0 else (_DP + 3 * (d - 1) + e - 9) * _STRIDE
-                c = table[d, e, 0]
-                for j in range(BLOCK):
-                    W[row + j] = c * weights[0, j]
-                for i in range(1, degrees[d] + 1):
-                    c = table[d, e, i]
-                    for j in range(BLOCK):
-                        W[row + j] += c * weights[i, j]
+                _bernstein_sum(W, row, table, d, e, degrees[d], weights)
         singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
         if singular >= 0:
             return singular
