@@ -918,9 +918,7 @@ class Interpolator:
             ``"acceleration"`` (paper (14)): ``int |d omega/dt|^2 dt`` and
             ``int |d2p/dt2|^2 dt``. ``"distance"`` (paper (13)): ``int |omega|
             dt`` and ``int |dp/dt| dt``. ``"jerk"``: ``int |d2 omega/dt2|^2 dt``
-            (body frame) and ``int |d3p/dt3|^2 dt``; not available for
-            ``min_acceleration``, whose representation has derivatives up to
-            order 2.
+            (body frame) and ``int |d3p/dt3|^2 dt``.
 
         Returns
         -------
@@ -939,8 +937,8 @@ class Interpolator:
             ``kind`` not a str.
         GlinterpError
             An unknown ``kind``; fewer keys than the method needs (at least
-            2); jerk of ``min_acceleration``; a curve through the singular
-            set, where the integral diverges.
+            2); a curve through the singular set, where the integral
+            diverges.
 
         Notes
         -----
@@ -967,9 +965,6 @@ class Interpolator:
         if len(self._keys) < needed:
             raise GlinterpError(f"cost() of method {self.method!r} needs at least {needed} keys, "
                                 f"got {len(self._keys)}: add keys first")
-        if kind == "jerk" and self.method == "min_acceleration":
-            raise GlinterpError("kind 'jerk' is not available for method 'min_acceleration': its "
-                                "representation has derivatives up to order 2")
         curve = self._build()
         # Integrate in the unit time u = (t - t_0) / span, so that squares of the
         # derivatives neither underflow nor overflow for key times of any scale,

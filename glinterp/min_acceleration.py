@@ -70,6 +70,7 @@ one :func:`glinterp.so3_log` returns (its sign rule: the axis points along
 wins.
 """
 
+import math
 import warnings
 
 import numpy as np
@@ -121,6 +122,12 @@ _C_SERIES = [1 / 6, -1 / 120, 1 / 5040, -1 / 362880, 1 / 39916800, -1 / 62270208
 _DB_SERIES = [k * c for k, c in enumerate(_B_SERIES)][1:]
 _DC_SERIES = [k * c for k, c in enumerate(_C_SERIES)][1:]
 _D_SERIES = [1 / 12, 1 / 720, 1 / 30240, 1 / 1209600, 1 / 47900160]
+# The second s-derivatives of b and c, for the jerk. Their closed forms cancel
+# worse (c'' loses ~1e4 eps / theta^6: 1e-12 at theta = 1), so their series run
+# to s = 1, with terms to s^13 (the first one dropped is < 1e-25 of the sum).
+_TAYLOR_S2 = 1.0
+_DDB_SERIES = [k * (k - 1) * (-1) ** k / math.factorial(2 * k + 2) for k in range(2, 16)]
+_DDC_SERIES = [k * (k - 1) * (-1) ** k / math.factorial(2 * k + 3) for k in range(2, 16)]
 # b, c, db/ds, dc/ds zero-padded to one length, for the compiled rates (glinterp/kernels.py):
 # tuples, whose length the compiler knows, so that it unrolls the loops over them.
 _SERIES = tuple(tuple(series + [0.0] * (len(_B_SERIES) - len(series)))
@@ -374,22 +381,38 @@ class MinAccelerationCurve:
         return Q, p
 
     def derivatives(self, t, order):
-        """``[M, dM/dt, d2M/dt2][:order + 1]`` at ``t``, each (n, 4, 4), analytic.
+        """``[M, dM/dt, d2M/dt2, d3M/dt3][:order + 1]`` at ``t``, each (n, 4, 4), analytic.
 
         Parameters
         ----------
         t : array_like, shape (n,)
-        order : {0, 1, 2}
+        order : {0, 1, 2, 3}
 
         Returns
         -------
         list of ndarray, shape (n, 4, 4)
-            ``dM/dt = [[R hat(omega), dp/dt], [0, 0]]`` and ``d2M/dt2 =
-            [[R (hat(omega)^2 + hat(domega/dt)), d2p/dt2], [0, 0]]`` with
-            ``omega = J_r(r) r'`` and ``domega/dt = J_r(r) r'' + (dJ_r/dt) r'``.
+            ``dM/dt = [[R hat(omega), dp/dt], [0, 0]]``, ``d2M/dt2 =
+            [[R (W^2 + A), d2p/dt2], [0, 0]]`` and ``d3M/dt3 = [[R (W^3 + 2 W A
+            + A W + hat(d2 omega/dt2)), d3p/dt3], [0, 0]]`` with ``W =
+            hat(omega)``, ``A = hat(domega/dt)``, ``omega = J_r(r) r'``,
+            ``domega/dt = J_r(r) r'' + (dJ_r/dt) r'`` (:func:`_body_rates`) and
+            ``d2 omega/dt2`` of :func:`_body_jerk`. The third derivative jumps
+            at the nodes: the curve is C2.
+
+        Examples
+        --------
+        The paper's keys turn at a constant rate, so ``d3R/dt3 = R hat(omega)^3``:
+
+        >>> import numpy as np
+        >>> from glinterp import PAPER_MATRICES
+        >>> curve = MinAccelerationCurve(np.linspace(0.0, 1.0, 4), PAPER_MATRICES)
+        >>> M, dM, ddM, dddM = curve.derivatives([0.5], 3)
+        >>> W = M[0, :3, :3].T @ dM[0, :3, :3]
+        >>> bool(np.allclose(dddM[0, :3, :3], M[0, :3, :3] @ W @ W @ W, atol=1e-9))
+        True
         """
-        if order not in (0, 1, 2) or isinstance(order, bool):
-            raise GlinterpError(f"order must be 0, 1 or 2, got {order!r}")
+        if order not in (0, 1, 2, 3) or isinstance(order, bool):
+            raise GlinterpError(f"order must be 0, 1, 2 or 3, got {order!r}")
         t = np.asarray(t, dtype=np.float64).reshape(-1)
         T, dt = self._lookup(t)
         c = T[9:24].reshape(3, 5, -1)
@@ -414,11 +437,19 @@ class MinAccelerationCurve:
         dM[:, :3, :3] = R @ W
         dM[:, :3, 3] = _horner(pc[:, 1:] * np.arange(1, 4)[None, :, None], dt).T
         result.append(dM)
-        if order == 2:
+        if order >= 2:
+            A = _hat(alpha)
             ddM = np.zeros_like(M)
-            ddM[:, :3, :3] = R @ (W @ W + _hat(alpha))
+            ddM[:, :3, :3] = R @ (W @ W + A)
             ddM[:, :3, 3] = _horner(pc[:, 2:] * np.array([2.0, 6.0])[None, :, None], dt).T
             result.append(ddM)
+        if order == 3:
+            dddr = _horner(dc[:, 2:] * np.array([2.0, 6.0, 12.0])[None, :, None], dt)
+            J = _hat(_body_jerk(r.T, dr.T, ddr.T, dddr.T))
+            dddM = np.zeros_like(M)
+            dddM[:, :3, :3] = R @ (W @ W @ W + 2 * W @ A + A @ W + J)
+            dddM[:, :3, 3] = 6.0 * pc[:, 3].T
+            result.append(dddM)
         return result
 
     def rates(self, t, order, *, frame="world", inverse=False):
@@ -768,9 +799,9 @@ def _hat(w):
     return out
 
 
-def _coefficient(s, series, closed):
-    """``closed(theta)`` for s = theta^2 >= _TAYLOR_S, the Taylor ``series`` in s below."""
-    small = s < _TAYLOR_S
+def _coefficient(s, series, closed, below=_TAYLOR_S):
+    """``closed(theta)`` for s = theta^2 >= ``below``, the Taylor ``series`` in s below."""
+    small = s < below
     theta = np.sqrt(np.where(small, 1.0, s))
     return np.where(small, np.polynomial.polynomial.polyval(s, series), closed(theta))
 
@@ -789,6 +820,14 @@ def _db(theta):
 
 def _dc(theta):
     return (2 * np.sin(theta / 2) ** 2 * theta - 3 * (theta - np.sin(theta))) / (2 * theta ** 5)
+
+
+def _ddb(theta):
+    return (theta ** 2 * np.cos(theta) - 5 * theta * np.sin(theta) + 16 * np.sin(theta / 2) ** 2) / (4 * theta ** 6)
+
+
+def _ddc(theta):
+    return (theta ** 2 * np.sin(theta) + 7 * theta * np.cos(theta) + 8 * theta - 15 * np.sin(theta)) / (4 * theta ** 7)
 
 
 def _d(theta):
@@ -815,6 +854,37 @@ def _body_rates(r, dr, ddr):
     r_ddr = _cross(r, ddr)
     alpha = ddr - b * r_ddr + c * _cross(r, r_ddr) - db * r_dr + dc * r_r_dr + c * _cross(dr, r_dr)
     return omega, alpha
+
+
+def _body_jerk(r, dr, ddr, dddr):
+    """``d2 omega/dt2`` (body) of ``R0 exp(hat(r(t)))`` from r and its first three
+    derivatives r1, r2, r3 (each (..., 3)).
+
+    The time derivative of :func:`_body_rates`'s ``domega/dt``::
+
+        J_r(r) r3 - 2 b. r x r2 - b r1 x r2 - b.. r x r1 + c.. r x (r x r1)
+        + 2 c. [r1 x (r x r1) + r x (r x r2)]
+        + c [r2 x (r x r1) + 2 r1 x (r x r2) + r x (r1 x r2)]
+
+    with dots d/dt: ``b. = b' s.``, ``b.. = b'' s.^2 + b' s..``, ``s. = 2 r.r1``,
+    ``s.. = 2 (r1.r1 + r.r2)`` (primes on b, c: d/ds, s = |r|^2).
+    """
+    s = np.sum(r * r, axis=-1)
+    ds = 2 * np.sum(r * dr, axis=-1)
+    dds = 2 * (np.sum(dr * dr, axis=-1) + np.sum(r * ddr, axis=-1))
+    b = _coefficient(s, _B_SERIES, _b)
+    c = _coefficient(s, _C_SERIES, _c)
+    db, dc = _coefficient(s, _DB_SERIES, _db), _coefficient(s, _DC_SERIES, _dc)
+    ddb = _coefficient(s, _DDB_SERIES, _ddb, _TAYLOR_S2)
+    ddc = _coefficient(s, _DDC_SERIES, _ddc, _TAYLOR_S2)
+    b1, c1 = (db * ds)[..., None], (dc * ds)[..., None]
+    b2, c2 = (ddb * ds * ds + db * dds)[..., None], (ddc * ds * ds + dc * dds)[..., None]
+    b, c = b[..., None], c[..., None]
+    r_dr, r_ddr, r_dddr = _cross(r, dr), _cross(r, ddr), _cross(r, dddr)
+    jr_dddr = dddr - b * r_dddr + c * _cross(r, r_dddr)
+    return (jr_dddr - 2 * b1 * r_ddr - b * _cross(dr, ddr) - b2 * r_dr + c2 * _cross(r, r_dr)
+            + 2 * c1 * (_cross(dr, r_dr) + _cross(r, r_ddr))
+            + c * (_cross(ddr, r_dr) + 2 * _cross(dr, r_ddr) + _cross(r, _cross(dr, ddr))))
 
 
 def _body_acceleration_jacobians(r, dr, ddr, step):

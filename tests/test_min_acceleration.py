@@ -259,6 +259,49 @@ def test_derivatives_match_eighth_order_finite_differences():
     assert len(curve.derivatives(t, 0)) == 1 and len(curve.derivatives(t, 1)) == 2
 
 
+def _piece_turns(curve):
+    """Angle each piece turns: |r| at its end (glinterp/min_acceleration.py)."""
+    R = Rotation.from_matrix(curve(curve.breaks)[:, :3, :3])
+    return (R[:-1].inv() * R[1:]).magnitude()
+
+
+@pytest.mark.parametrize("keys,subdivisions", [(random_keys(5, 9), None), (random_walk(5, 4, 80, 120), 1)],
+                         ids=["random", "wide-pieces"])
+def test_third_derivative_matches_eighth_order_finite_differences_of_the_second(keys, subdivisions):
+    # The second derivative is checked against the poses above; the third jumps at
+    # the pieces' nodes (C2), so no stencil may straddle one. The wide pieces take
+    # |r| across both branch points of the series in glinterp/min_acceleration.py
+    # (0.3 and 1 rad).
+    curve = MinAccelerationCurve(np.array([0.0, 0.2, 0.5, 0.6, 1.0]), keys, subdivisions=subdivisions)
+    if subdivisions == 1:
+        assert _piece_turns(curve).max() > 1.2
+    step = 1e-4
+    t = np.random.default_rng(1).uniform(0.0, 1.0, 600)
+    t = t[np.abs(t[:, None] - curve.breaks[None, :]).min(axis=1) > 5 * step]
+    jet = curve.derivatives(t, 3)
+    assert len(jet) == 4
+    for got, expected in zip(jet[:3], curve.derivatives(t, 2)):
+        np.testing.assert_array_equal(got, expected)
+    samples = np.stack([curve.derivatives(t + step * k, 2)[2] for k in range(-4, 5)])
+    dddM = jet[3]
+    np.testing.assert_allclose(dddM, np.tensordot(D1, samples, axes=1) / step, atol=1e-11 * np.abs(dddM).max())
+    assert np.all(dddM[:, 3] == 0)
+
+
+def test_jerk_cost_of_single_axis_keys_is_the_natural_cubic_splines():
+    # About one axis the curve is the natural cubic spline in angle (above): its jerk
+    # cost is sum_k h_k (6 a_k)^2 over scipy's cubic coefficients a_k, and so is the
+    # translation's.
+    times = np.array([0.0, 0.2, 0.7, 0.8, 1.0])
+    angles = np.array([0.0, 1.5, -0.5, 2.0, 2.5])
+    keys = rigid(Rotation.from_rotvec(np.outer(angles, [0.0, 0.6, 0.8])).as_matrix())
+    jerk = glinterp.Interpolator("min_acceleration", keys=keys, times=times).cost("jerk")
+    angle = CubicSpline(times, angles, bc_type="natural")
+    position = CubicSpline(times, keys[:, :3, 3], bc_type="natural")
+    assert jerk.rotation == pytest.approx(np.sum((6 * angle.c[0]) ** 2 * np.diff(times)), rel=1e-9)
+    assert jerk.translation == pytest.approx(np.sum((6 * position.c[0]) ** 2 * np.diff(times)[:, None]), rel=1e-12)
+
+
 @settings(max_examples=10, deadline=None)
 @given(st.integers(0, 2 ** 31 - 1))
 def test_moving_every_key_by_g_moves_the_curve_by_g(seed):
@@ -301,8 +344,8 @@ def test_bad_input_names_the_argument():
     with pytest.raises(TypeError, match="starts"):
         MinAccelerationCurve([0, 1, 2], keys, starts="geodesic")
     curve = MinAccelerationCurve([0, 1, 2], keys)
-    with pytest.raises(GlinterpError, match="order"):
-        curve.derivatives([0.5], 3)
+    with pytest.raises(GlinterpError, match="order must be 0, 1, 2 or 3, got 4"):
+        curve.derivatives([0.5], 4)
 
 
 def test_a_solver_that_does_not_converge_raises_naming_the_keys():

@@ -191,7 +191,8 @@ def test_cost_closed_forms():
     for method in ("natural", "min_acceleration"):
         interp = geodesic.copy(method=method)
         assert interp.cost().translation == pytest.approx(second, rel=1e-10)
-    assert geodesic.copy(method="natural").cost("jerk").translation == pytest.approx(third, rel=1e-10)
+    for method in ("natural", "min_acceleration"):
+        assert geodesic.copy(method=method).cost("jerk").translation == pytest.approx(third, rel=1e-10)
 
 
 def test_cost_of_the_paper_keys_natural_is_1555():
@@ -368,8 +369,6 @@ def test_bad_order_frame_kind_t_and_too_few_keys():
     three = Interpolator("cardinal", keys=np.stack([np.eye(4)] * 3))
     with pytest.raises(GlinterpError, match="cost\\(\\) of method 'cardinal' needs at least 4 keys, got 3"):
         three.cost()
-    with pytest.raises(GlinterpError, match="kind 'jerk' is not available for method 'min_acceleration'"):
-        glinterp.paper_interpolator("min_acceleration").cost("jerk")
 
 
 def test_a_derivative_on_the_singular_set_is_an_error_not_nan():
