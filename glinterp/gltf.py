@@ -55,6 +55,7 @@ import pathlib
 
 import numpy as np
 
+from .cube import cube_mesh
 from .errors import GlinterpError
 from .files import output_path, write_atomically
 from .interpolator import Interpolator
@@ -284,7 +285,7 @@ class _SceneBuilder:
 
     def _cube_mesh(self, role, color, edge):
         if role not in self._meshes:
-            positions, normals, indices = _cube(edge)
+            positions, normals, indices = cube_mesh(edge)
             primitive = self._g.Primitive(
                 attributes=self._g.Attributes(
                     POSITION=self._accessor(positions, "VEC3", bounds=True, target=_ARRAY_BUFFER),
@@ -334,25 +335,6 @@ class _SceneBuilder:
         uri = "data:application/octet-stream;base64," + base64.b64encode(blob).decode("ascii")
         self._doc.buffers = [self._g.Buffer(byteLength=len(blob), uri=uri)]
         return self._doc.gltf_to_json().encode("utf-8")
-
-
-def _cube(edge):
-    """A cube of edge ``edge`` centred at the origin: 24 vertices (flat normals), 36 indices."""
-    positions, normals, indices = [], [], []
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            normal = np.zeros(3)
-            normal[axis] = sign
-            u, v = np.zeros(3), np.zeros(3)
-            u[(axis + 1) % 3], v[(axis + 2) % 3] = 1.0, 1.0
-            if sign < 0:
-                u, v = v, u         # counter-clockwise seen from outside (glTF front faces)
-            base = len(positions)
-            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                positions.append(0.5 * edge * (normal + a * u + b * v))
-                normals.append(normal)
-            indices += [base + i for i in (0, 1, 2, 0, 2, 3)]
-    return np.array(positions), np.array(normals), np.array(indices, dtype=np.uint16)
 
 
 def _floats(values):

@@ -11,6 +11,7 @@ import numpy as np
 
 import glinterp
 from glinterp import shaders
+from glinterp.cube import cube_mesh
 
 from .dependencies import require
 
@@ -50,20 +51,8 @@ def cube_vertices():
     ndarray, shape (36, 6), float32
         Position (components +-0.5) and outward normal per vertex.
     """
-    rows = []
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            normal = np.zeros(3)
-            normal[axis] = sign
-            u, v = np.zeros(3), np.zeros(3)
-            u[(axis + 1) % 3], v[(axis + 2) % 3] = 1.0, 1.0
-            if sign < 0:
-                u, v = v, u     # keep the winding counter-clockwise seen from outside
-            corners = [0.5 * normal + 0.5 * (a * u + b * v)
-                       for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-            for index in (0, 1, 2, 0, 2, 3):
-                rows.append(np.r_[corners[index], normal])
-    return np.array(rows, dtype=np.float32)
+    positions, normals, indices = cube_mesh()
+    return np.concatenate([positions[indices], normals[indices]], axis=1).astype(np.float32)
 
 
 class _InstancedCubes:
