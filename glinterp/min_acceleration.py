@@ -85,8 +85,11 @@ from .sampling import KERNEL_ROTATION_VECTOR, write_compiled
 
 __all__ = ["MinAccelerationCurve", "STARTS"]
 
-# The starting curves of the multi-start minimisation, in tie-breaking order.
-STARTS = ("geodesic", "geodesic_long", "natural", "rotation_spline")
+# The starting curves of the multi-start minimisation, in tie-breaking order. "winding" is
+# tried only when the others find no curve (see MinAccelerationCurve._minimise).
+STARTS = ("geodesic", "geodesic_long", "natural", "rotation_spline", "winding")
+# The winding start's pieces turn at most this much (radians) in its first solve.
+_WINDING_PIECE_ANGLE = np.pi / 4
 
 # Costs closer than this (relative, with an absolute floor) are a tie, which the earlier
 # start wins: the short-way geodesic's and the long way's constant-rate turns between two
@@ -206,6 +209,8 @@ class MinAccelerationCurve:
     _MAX_ITERATIONS = 200
     _MAX_PIECE_ANGLE = 0.6 * np.pi
     _MAX_SUBDIVISIONS = 32
+    # The winding start begins far from its minimum, which spins through a segment.
+    _WINDING_ITERATIONS = 1000
 
     def __init__(self, times, keys, *, period=None, starts=None, subdivisions=None):
         keys = _checked_keys(keys)
@@ -256,11 +261,26 @@ class MinAccelerationCurve:
         is how a piece crossing pi shows), that start is solved again with
         twice the pieces in those segments (all segments after a failure), up
         to ``_MAX_SUBDIVISIONS`` per segment.
+
+        The ``"winding"`` start runs only if no other start found a curve. Keys
+        at very uneven times (a segment 100x shorter than the next, turning
+        far) have a minimum that spins many turns through the longer segment,
+        as a natural cubic spline overshoots; starts that turn less than pi
+        per segment do not reach it. This start does: the natural cubic spline
+        of the summed rotation increments between the keys, with pieces that
+        turn ``_WINDING_PIECE_ANGLE`` at most (and up to twice as many again).
         """
         problems = {}
         best = None
+        failures = []
         for name in starts:
-            counts = np.full(len(times) - 1, m)
+            if name == "winding":
+                if best is not None or periodic:
+                    continue
+                counts = np.maximum(m, _winding_counts(times, rotations))
+            else:
+                counts = np.full(len(times) - 1, m)
+            most = max(self._MAX_SUBDIVISIONS, 2 * int(counts.max()))
             while True:
                 key = counts.tobytes()
                 if key not in problems:
@@ -274,7 +294,8 @@ class MinAccelerationCurve:
                     break
                 failure = None
                 try:
-                    nodes, cost = problem.solve(problem.initial_nodes(initial), self._MAX_ITERATIONS)
+                    iterations = self._WINDING_ITERATIONS if name == "winding" else self._MAX_ITERATIONS
+                    nodes, cost = problem.solve(problem.initial_nodes(initial), iterations)
                     wide = _wide_segments(nodes[0], problem.key_index, self._MAX_PIECE_ANGLE)
                     if not wide.any():
                         if best is None or cost < best[1] - _TIE * (1.0 + best[1]):
@@ -283,12 +304,14 @@ class MinAccelerationCurve:
                 except GlinterpError as error:
                     failure = error
                     wide = np.ones(len(counts), bool)
-                if np.any(counts[wide] * 2 > self._MAX_SUBDIVISIONS):
-                    if failure is not None and best is None:
-                        raise failure
+                if np.any(counts[wide] * 2 > most):
+                    if failure is not None:
+                        failures.append(failure)
                     break
                 counts = counts.copy()
                 counts[wide] *= 2
+        if best is None and failures:
+            raise failures[0]
         if best is None:
             raise GlinterpError("keys: the minimum-acceleration solver found no curve whose pieces "
                                 "turn less than pi; none is returned")
@@ -775,12 +798,41 @@ def _start_rotations(name, times, rotations, node_times, key_index, periodic):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ProjectionWarning)
             nodes = project_so3(spline(node_times).reshape(-1, 3, 3))
+    elif name == "winding":
+        spline, summed = _winding_spline(times, rotations)
+        inner = rotations[segment] @ so3_exp(spline(node_times[:-1]) - summed[segment])
+        nodes = np.concatenate([inner, rotations[-1:]])
     else:
         from scipy.spatial.transform import Rotation, RotationSpline      # on first use
-        spline = RotationSpline(times, Rotation.from_matrix(rotations))
-        nodes = spline(node_times).as_matrix()
+        try:
+            with np.errstate(all="ignore"):
+                nodes = RotationSpline(times, Rotation.from_matrix(rotations))(node_times).as_matrix()
+        except (ValueError, np.linalg.LinAlgError):
+            # scipy's iteration for the rates diverges on some keys (turns near pi at
+            # uneven times: NaN reaches its banded solve); the other starts remain.
+            return None
     nodes[key_index] = rotations         # the keys themselves, exactly
     return np.ascontiguousarray(nodes)
+
+
+def _winding_spline(times, rotations):
+    """The natural cubic spline S through the summed rotation increments between the keys
+    (S(t_k) = sum_{i<k} log(R_i^T R_{i+1})), and those sums (K, 3): ``R_k exp(S(t) - S(t_k))``
+    runs from key k to key k + 1, turning as far as S moves."""
+    from scipy.interpolate import CubicSpline      # on first use
+    rho = so3_log(np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:])
+    summed = np.concatenate([np.zeros((1, 3)), np.cumsum(rho, axis=0)])
+    return CubicSpline(times, summed, bc_type="natural"), summed
+
+
+def _winding_counts(times, rotations, samples=64):
+    """Pieces per segment for the winding start: its arc length in the segment (by
+    ``samples`` chords) over ``_WINDING_PIECE_ANGLE``, rounded up."""
+    spline, _ = _winding_spline(times, rotations)
+    u = np.linspace(0.0, 1.0, samples + 1)
+    t = times[:-1, None] + u[None, :] * np.diff(times)[:, None]
+    lengths = np.linalg.norm(np.diff(spline(t), axis=1), axis=-1).sum(axis=1)
+    return np.ceil(lengths / _WINDING_PIECE_ANGLE).astype(int)
 
 
 # --------------------------------------------------------------------------

@@ -8,13 +8,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import CubicSpline
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 import glinterp
 from glinterp import GlinterpError
 from glinterp.min_acceleration import STARTS, MinAccelerationCurve
 
-from _optimal_reference import fd_rotation_cost, natural_angle_cost, optimal_rotation_cost
+from _optimal_reference import discrete_optimum, fd_rotation_cost, natural_angle_cost, optimal_rotation_cost
 
 # 8th-order central first and second differences, offsets -4..4.
 D1 = np.array([1 / 280, -4 / 105, 1 / 5, -4 / 5, 0, 4 / 5, -1 / 5, 4 / 105, -1 / 280])
@@ -209,6 +209,57 @@ def test_keys_exactly_180_degrees_apart_no_warning_no_jump_deterministic():
     assert _max_step_angle(curve, times, 20001) <= 1.01 * speed.max() / 20000
 
 
+def _winding_start(times, rotations, m):
+    """scipy's natural cubic spline of the summed rotation vectors between the keys, at
+    the reference's m nodes per segment (tests/_optimal_reference.py)."""
+    rot = Rotation.from_matrix(rotations)
+    summed = np.concatenate([np.zeros((1, 3)), np.cumsum((rot[:-1].inv() * rot[1:]).as_rotvec(), axis=0)])
+    nodes = np.concatenate([(times[:-1, None] + np.arange(m) / m * np.diff(times)[:, None]).ravel(), times[-1:]])
+    segment = np.minimum(np.searchsorted(times, nodes, side="right") - 1, len(times) - 2)
+    return (rot[segment] * Rotation.from_rotvec(CubicSpline(times, summed, bc_type="natural")(nodes)
+                                                - summed[segment])).as_matrix()
+
+
+def test_keys_at_very_uneven_times_wind_through_the_long_segment():
+    # 150 degrees in 0.03 s, then 105 degrees in 0.97 s: like a natural cubic spline,
+    # the minimum carries the first segment's speed on and spins many turns through the
+    # second. The four short-way starts find no curve (the solver refused these keys
+    # before the winding start); the winding start does, and its cost is below the
+    # independent relaxation's from the same kind of start.
+    first = Rotation.from_rotvec(np.radians([150.0, 0.0, 0.0]))
+    rotations = Rotation.concatenate([Rotation.identity(), first,
+                                      first * Rotation.from_rotvec(np.radians([0.0, 105.0, 0.0]))]).as_matrix()
+    keys = rigid(rotations)
+    times = np.array([0.0, 0.03, 1.0])
+    with pytest.raises(GlinterpError, match="keys: the minimum-acceleration solver"):
+        MinAccelerationCurve(times, keys, starts=STARTS[:-1])
+    curve = MinAccelerationCurve(times, keys)
+    _check_c2_and_keys(curve, keys, times)
+    R = Rotation.from_matrix(curve(curve.breaks)[:, :3, :3])
+    assert (R[:-1].inv() * R[1:]).magnitude().sum() > 4 * np.pi
+    assert fd_rotation_cost(curve, curve.breaks) == pytest.approx(curve.rotation_cost, rel=1e-8)
+    relaxed, _ = discrete_optimum(times, rotations, 80, initial=_winding_start(times, rotations, 80))
+    assert curve.rotation_cost < relaxed
+
+
+def test_keys_that_scipys_rotation_spline_fails_on_give_our_error_not_scipys():
+    # scipy's RotationSpline (one of the starts) overflows on these keys (172 degrees in
+    # 0.017 s after 1.4 s per key) and raises ValueError; that start is skipped, silently.
+    # (Every start fails on these keys, after 18 s: not run here.)
+    times = np.array([1.4031, 3.2313, 4.6796, 6.0786, 6.0955])
+    rotations = Rotation.from_rotvec([[-0.1563, 0.6423, 1.4014], [-1.8871, 0.1934, -0.8639],
+                                      [1.3604, 0.0955, -0.3468], [-0.0764, -1.8753, -0.1088],
+                                      [0.0123, 1.0408, -2.1274]])
+    with pytest.raises(ValueError), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        RotationSpline(times, rotations)
+    keys = rigid(rotations.as_matrix())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(GlinterpError, match="keys: the minimum-acceleration solver found no curve"):
+            MinAccelerationCurve(times, keys, starts=["rotation_spline"])
+
+
 def test_one_hundred_random_keys():
     keys = random_keys(100, 6)
     times = np.linspace(0, 1, 100)
@@ -351,6 +402,7 @@ def test_bad_input_names_the_argument():
 def test_a_solver_that_does_not_converge_raises_naming_the_keys():
     class OneIteration(MinAccelerationCurve):
         _MAX_ITERATIONS = 1
+        _WINDING_ITERATIONS = 1
     with pytest.raises(GlinterpError, match=r"keys: .*did not converge near keys \d+ and \d+"):
         OneIteration(np.linspace(0, 1, 5), random_keys(5, 2))
 
