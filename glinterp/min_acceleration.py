@@ -155,7 +155,9 @@ class MinAccelerationCurve:
         ``period - times[0]``. ``None`` (default): open, natural ends.
     starts : sequence of str, optional
         Which starting curves to minimise from (a subset of :data:`STARTS`, in
-        any order); the lowest minimum is kept. All of them by default.
+        any order); the lowest minimum is kept. All of them by default, with
+        ``"winding"`` tried only if the others find no curve (see
+        :meth:`_minimise`); named alone, it runs. Not for closed loops.
     subdivisions : int
         Pieces per segment (4 by default; more is closer to the continuous
         optimum and slower to build).
@@ -218,6 +220,8 @@ class MinAccelerationCurve:
         m = self.SUBDIVISIONS if subdivisions is None else _checked_subdivisions(subdivisions)
         starts = _checked_starts(starts)
         self.period = None if period is None else _checked_period(period, times)
+        if self.period is not None and starts == ("winding",):
+            raise GlinterpError("starts: 'winding' does not close a loop (period=); name another start too")
         self._key_times = times.copy()
         if self.period is not None:
             # The loop: key 0 again at t = period, its node identified with node 0.

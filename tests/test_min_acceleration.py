@@ -472,6 +472,10 @@ def test_period_errors_name_the_argument():
         MinAccelerationCurve([0, 1, 2], keys, period=np.inf)
     with pytest.raises(TypeError, match="period"):
         MinAccelerationCurve([0, 1, 2], keys, period="3")
+    with pytest.raises(GlinterpError, match=r"starts: 'winding' does not close a loop \(period=\)"):
+        MinAccelerationCurve([0, 1, 2], keys, period=3.0, starts=["winding"])
+    closed = MinAccelerationCurve([0, 1, 2], keys, period=3.0, starts=["winding", "geodesic"])
+    assert closed.start == "geodesic"
 
 
 def test_two_keys_turn_the_short_way_wherever_they_are_placed():
