@@ -273,6 +273,9 @@ class MinAccelerationCurve:
         per segment do not reach it. This start does: the natural cubic spline
         of the summed rotation increments between the keys, with pieces that
         turn ``_WINDING_PIECE_ANGLE`` at most (and up to twice as many again).
+        Solved again with more pieces, it starts from its last minimum, whose
+        pieces are halved (:func:`_halved_pieces`), not from the spline again:
+        that far from the minimum the finer problem may not converge.
         """
         problems = {}
         best = None
@@ -285,6 +288,7 @@ class MinAccelerationCurve:
             else:
                 counts = np.full(len(times) - 1, m)
             most = max(self._MAX_SUBDIVISIONS, 2 * int(counts.max()))
+            warm = None
             while True:
                 key = counts.tobytes()
                 if key not in problems:
@@ -292,8 +296,11 @@ class MinAccelerationCurve:
                     problems[key] = (_Problem(node_times, key_index, self._GAUSS_POINTS,
                                               periodic=periodic), node_times)
                 problem, node_times = problems[key]
-                initial = _start_rotations(name, times, rotations, node_times, problem.key_index,
-                                           periodic)
+                if warm is None:
+                    initial = _start_rotations(name, times, rotations, node_times, problem.key_index,
+                                               periodic)
+                else:
+                    initial = warm
                 if initial is None:
                     break
                 failure = None
@@ -312,6 +319,8 @@ class MinAccelerationCurve:
                     if failure is not None:
                         failures.append(failure)
                     break
+                if name == "winding" and failure is None:
+                    warm = _halved_pieces(problem, nodes, wide)
                 counts = counts.copy()
                 counts[wide] *= 2
         if best is None and failures:
@@ -817,6 +826,23 @@ def _start_rotations(name, times, rotations, node_times, key_index, periodic):
             return None
     nodes[key_index] = rotations         # the keys themselves, exactly
     return np.ascontiguousarray(nodes)
+
+
+def _halved_pieces(problem, nodes, segments):
+    """Node rotations of the curve of node data ``nodes`` (on ``problem``'s nodes), with
+    a node added at the middle of every piece of the chosen ``segments`` (bool, per
+    segment): ``R_i exp(hat r(1/2))``, r the piece's quintic Hermite polynomial."""
+    R, omega, alpha = nodes
+    q = problem.hermite_data(R[:-1], omega[:-1], alpha[:-1], R[1:], omega[1:], alpha[1:])
+    middle = R[:-1] @ so3_exp(np.einsum("skc,k->sc", q, _HERMITE @ 0.5 ** np.arange(6)))
+    split = np.repeat(segments, np.diff(problem.key_index))
+    out = []
+    for piece in range(len(R) - 1):
+        out.append(R[piece])
+        if split[piece]:
+            out.append(middle[piece])
+    out.append(R[-1])
+    return np.ascontiguousarray(out)
 
 
 def _winding_spline(times, rotations):

@@ -242,10 +242,11 @@ def test_keys_at_very_uneven_times_wind_through_the_long_segment():
     assert curve.rotation_cost < relaxed
 
 
-def test_keys_that_scipys_rotation_spline_fails_on_give_our_error_not_scipys():
+def test_keys_that_scipys_rotation_spline_fails_on_give_our_error_or_a_curve():
     # scipy's RotationSpline (one of the starts) overflows on these keys (172 degrees in
     # 0.017 s after 1.4 s per key) and raises ValueError; that start is skipped, silently.
-    # (Every start fails on these keys, after 18 s: not run here.)
+    # The four short-way starts find no curve; the winding start's first minimum has
+    # pieces over 0.6 pi, and only its warm restart with those pieces halved converges.
     times = np.array([1.4031, 3.2313, 4.6796, 6.0786, 6.0955])
     rotations = Rotation.from_rotvec([[-0.1563, 0.6423, 1.4014], [-1.8871, 0.1934, -0.8639],
                                       [1.3604, 0.0955, -0.3468], [-0.0764, -1.8753, -0.1088],
@@ -258,6 +259,10 @@ def test_keys_that_scipys_rotation_spline_fails_on_give_our_error_not_scipys():
         warnings.simplefilter("error")
         with pytest.raises(GlinterpError, match="keys: the minimum-acceleration solver found no curve"):
             MinAccelerationCurve(times, keys, starts=["rotation_spline"])
+        curve = MinAccelerationCurve(times, keys, starts=["rotation_spline", "winding"])
+    assert curve.start == "winding"
+    _check_c2_and_keys(curve, keys, times)
+    assert fd_rotation_cost(curve, curve.breaks) == pytest.approx(curve.rotation_cost, rel=1e-8)
 
 
 def test_one_hundred_random_keys():
