@@ -904,6 +904,12 @@ def _dc(theta):
     return (2 * np.sin(theta / 2) ** 2 * theta - 3 * (theta - np.sin(theta))) / (2 * theta ** 5)
 
 
+def _jacobian_coefficients(s):
+    """``(b, c, db/ds, dc/ds)`` of the right Jacobian at ``s = |r|^2`` (:func:`_body_rates`)."""
+    return (_coefficient(s, _B_SERIES, _b), _coefficient(s, _C_SERIES, _c),
+            _coefficient(s, _DB_SERIES, _db), _coefficient(s, _DC_SERIES, _dc))
+
+
 def _ddb(theta):
     return (theta ** 2 * np.cos(theta) - 5 * theta * np.sin(theta) + 16 * np.sin(theta / 2) ** 2) / (4 * theta ** 6)
 
@@ -926,10 +932,8 @@ def _body_rates(r, dr, ddr):
     """
     s = np.sum(r * r, axis=-1)
     ds = 2 * np.sum(r * dr, axis=-1)
-    b = _coefficient(s, _B_SERIES, _b)[..., None]
-    c = _coefficient(s, _C_SERIES, _c)[..., None]
-    db = _coefficient(s, _DB_SERIES, _db)[..., None] * ds[..., None]
-    dc = _coefficient(s, _DC_SERIES, _dc)[..., None] * ds[..., None]
+    b, c, db, dc = (x[..., None] for x in _jacobian_coefficients(s))
+    db, dc = db * ds[..., None], dc * ds[..., None]
     r_dr = _cross(r, dr)
     r_r_dr = _cross(r, r_dr)
     omega = dr - b * r_dr + c * r_r_dr
@@ -954,9 +958,7 @@ def _body_jerk(r, dr, ddr, dddr):
     s = np.sum(r * r, axis=-1)
     ds = 2 * np.sum(r * dr, axis=-1)
     dds = 2 * (np.sum(dr * dr, axis=-1) + np.sum(r * ddr, axis=-1))
-    b = _coefficient(s, _B_SERIES, _b)
-    c = _coefficient(s, _C_SERIES, _c)
-    db, dc = _coefficient(s, _DB_SERIES, _db), _coefficient(s, _DC_SERIES, _dc)
+    b, c, db, dc = _jacobian_coefficients(s)
     ddb = _coefficient(s, _DDB_SERIES, _ddb, _TAYLOR_S2)
     ddc = _coefficient(s, _DDC_SERIES, _ddc, _TAYLOR_S2)
     b1, c1 = (db * ds)[..., None], (dc * ds)[..., None]
@@ -978,10 +980,7 @@ def _body_acceleration_jacobians(r, dr, ddr, step):
     central differences of step ``step``.
     """
     s = np.sum(r * r, axis=-1)
-    b = _coefficient(s, _B_SERIES, _b)[..., None, None]
-    c = _coefficient(s, _C_SERIES, _c)[..., None, None]
-    db = _coefficient(s, _DB_SERIES, _db)[..., None, None]
-    dc = _coefficient(s, _DC_SERIES, _dc)[..., None, None]
+    b, c, db, dc = (x[..., None, None] for x in _jacobian_coefficients(s))
     Rh = _hat(r)
     Rh2 = Rh @ Rh
     A_ddr = np.eye(3) - b * Rh + c * Rh2
