@@ -661,8 +661,13 @@ def _geodesic_store(W, j, k, dt, keep, data):
     table, breaks, angles = data
     u, sine, versine = _geodesic_terms(breaks, angles, k, dt)
     for r in range(12):
-        value = table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine + table[k, r, 3] * u
-        W[r * _STRIDE + j] = _pick(keep, value, W[r * _STRIDE + j])
+        W[r * _STRIDE + j] = _pick(keep, _geodesic_entry(table, k, r, u, sine, versine), W[r * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _geodesic_entry(table, k, r, u, sine, versine):
+    """Entry ``r`` of segment ``k`` of the piecewise geodesic on its basis terms."""
+    return table[k, r, 0] + table[k, r, 1] * sine + table[k, r, 2] * versine + table[k, r, 3] * u
 
 
 @njit(**_INLINE)
@@ -1320,18 +1325,12 @@ def _geodesic_rates_store(W, j, k, dt, keep, data):
     omegas, order, world, inverse)``."""
     table, breaks, angles, omegas, order, world, inverse = data
     u, sine, versine = _geodesic_terms(breaks, angles, k, dt)
-    x = (table[k, 0, 0] + table[k, 0, 1] * sine + table[k, 0, 2] * versine + table[k, 0, 3] * u,
-         table[k, 1, 0] + table[k, 1, 1] * sine + table[k, 1, 2] * versine + table[k, 1, 3] * u,
-         table[k, 2, 0] + table[k, 2, 1] * sine + table[k, 2, 2] * versine + table[k, 2, 3] * u,
-         table[k, 3, 0] + table[k, 3, 1] * sine + table[k, 3, 2] * versine + table[k, 3, 3] * u,
-         table[k, 4, 0] + table[k, 4, 1] * sine + table[k, 4, 2] * versine + table[k, 4, 3] * u,
-         table[k, 5, 0] + table[k, 5, 1] * sine + table[k, 5, 2] * versine + table[k, 5, 3] * u,
-         table[k, 6, 0] + table[k, 6, 1] * sine + table[k, 6, 2] * versine + table[k, 6, 3] * u,
-         table[k, 7, 0] + table[k, 7, 1] * sine + table[k, 7, 2] * versine + table[k, 7, 3] * u,
-         table[k, 8, 0] + table[k, 8, 1] * sine + table[k, 8, 2] * versine + table[k, 8, 3] * u,
-         table[k, 9, 0] + table[k, 9, 1] * sine + table[k, 9, 2] * versine + table[k, 9, 3] * u,
-         table[k, 10, 0] + table[k, 10, 1] * sine + table[k, 10, 2] * versine + table[k, 10, 3] * u,
-         table[k, 11, 0] + table[k, 11, 1] * sine + table[k, 11, 2] * versine + table[k, 11, 3] * u)
+    x = (_geodesic_entry(table, k, 0, u, sine, versine), _geodesic_entry(table, k, 1, u, sine, versine),
+         _geodesic_entry(table, k, 2, u, sine, versine), _geodesic_entry(table, k, 3, u, sine, versine),
+         _geodesic_entry(table, k, 4, u, sine, versine), _geodesic_entry(table, k, 5, u, sine, versine),
+         _geodesic_entry(table, k, 6, u, sine, versine), _geodesic_entry(table, k, 7, u, sine, versine),
+         _geodesic_entry(table, k, 8, u, sine, versine), _geodesic_entry(table, k, 9, u, sine, versine),
+         _geodesic_entry(table, k, 10, u, sine, versine), _geodesic_entry(table, k, 11, u, sine, versine))
     inverse_length = 1.0 / (breaks[k + 1] - breaks[k])
     dp = (table[k, 0, 3] * inverse_length, table[k, 1, 3] * inverse_length, table[k, 2, 3] * inverse_length)
     w = (omegas[k, 0] * inverse_length, omegas[k, 1] * inverse_length, omegas[k, 2] * inverse_length)
