@@ -267,7 +267,7 @@ class MinAccelerationCurve:
         to ``_MAX_SUBDIVISIONS`` per segment.
 
         The ``"winding"`` start runs only if no other start found a curve. Keys
-        at very uneven times (a segment 100x shorter than the next, turning
+        at very uneven times (a segment 30x or more shorter than the next, turning
         far) have a minimum that spins many turns through the longer segment,
         as a natural cubic spline overshoots; starts that turn less than pi
         per segment do not reach it. This start does: the natural cubic spline
