@@ -15,8 +15,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 import glinterp
+
+# .ci/run sets HYPOTHESIS_PROFILE=ci: the same examples in every CI run, so that a merge
+# is judged on the code, not on the draw (elsewhere each run draws new ones).
+settings.register_profile("ci", derandomize=True, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 REQUIRE_GL = os.environ.get("GLINTERP_REQUIRE_GL") == "1"
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,6 +30,11 @@ FAILED_DIR = Path(__file__).parent / "_failed"
 # The folder holding the glinterp these tests import: the checkout, or site-packages.
 PACKAGE_PARENT = Path(glinterp.__file__).resolve().parents[1]
 VIEWER_EXTRA_MESSAGE = "pip install 'glinterp[viewer]'"
+#: For tests of other properties on random or wide keys, whose curves may pass near the
+#: projection's singular set: the ProjectionWarning is incidental there (pyproject.toml
+#: makes every other warning an error; tests/test_interpolator.py and
+#: tests/test_fast_projection.py test the warning itself).
+may_pass_near_the_singular_set = pytest.mark.filterwarnings("ignore::glinterp.errors.ProjectionWarning")
 
 
 def pytest_configure(config):

@@ -22,7 +22,7 @@ from scipy.spatial.transform import Rotation
 import glinterp
 from glinterp.backends import numba_available, use_backend
 from _reference import random_rigid, random_spd, svd_project_so3
-from conftest import available_backends, child_env
+from conftest import available_backends, child_env, may_pass_near_the_singular_set
 
 BACKENDS = available_backends()
 TOL = 1e-12
@@ -81,6 +81,7 @@ METHOD_OPTIONS = [(method, name) for method in glinterp.METHODS for name in OPTI
                   if not (method == "min_acceleration" and name == "illW")]
 
 
+@may_pass_near_the_singular_set
 @pytest.mark.parametrize("layout", LAYOUTS)
 @pytest.mark.parametrize("method, option", METHOD_OPTIONS)
 def test_backends_agree_on_every_layout(method, option, layout):
@@ -90,6 +91,7 @@ def test_backends_agree_on_every_layout(method, option, layout):
     assert_backends_agree(LAYOUTS[layout], interp, tol=1e-6 if layout == "gl32" else TOL)
 
 
+@may_pass_near_the_singular_set
 @pytest.mark.parametrize("method", ["natural", "geodesic", "bezier"])
 def test_backends_agree_with_many_keys(method):
     interp = random_interpolator(method, count=2000 if method != "bezier" else 300, seed=5)
@@ -97,6 +99,7 @@ def test_backends_agree_with_many_keys(method):
     assert_backends_agree(lambda it: it(np.random.default_rng(2).uniform(*it.domain, 5000)), interp)
 
 
+@may_pass_near_the_singular_set
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("method", glinterp.METHODS)
 @pytest.mark.parametrize("count", [5, 60])
@@ -117,6 +120,7 @@ def test_unsorted_t_gives_the_sorted_poses_bit_for_bit(backend, method, count, o
     assert np.array_equal(under(backend, interp, t[::-1]), ordered[::-1])
 
 
+@may_pass_near_the_singular_set
 @pytest.mark.skipif("numba" not in BACKENDS, reason="numba is not installed (pip install 'glinterp[fast]')")
 @pytest.mark.parametrize("method", glinterp.METHODS)
 @pytest.mark.parametrize("count", [7, 300])
@@ -240,6 +244,7 @@ def test_project_se3_agrees_on_large_batches():
 # ----------------------------------------------------------------------
 # workers=
 
+@may_pass_near_the_singular_set
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("method", glinterp.METHODS)
 def test_results_are_identical_whatever_the_workers(backend, method):

@@ -9,6 +9,7 @@ import pytest
 import glinterp
 from glinterp import GlinterpError, Interpolator, ProjectionWarning
 from _reference import random_rigid, rot_x
+from conftest import may_pass_near_the_singular_set
 
 RNG = np.random.default_rng(11)
 
@@ -70,6 +71,7 @@ class TestGLStyleCalls:
         np.testing.assert_array_equal(a.keys, b.keys)
         np.testing.assert_array_equal(a.get_gl_interpolation(5), b.getGLInterpolation(5))
 
+    @may_pass_near_the_singular_set
     def test_call_shapes(self):
         interp = keyed()
         assert interp(0.5).shape == (4, 4)
@@ -100,6 +102,7 @@ class TestCopiesAndCaching:
         keys[:] = 0
         np.testing.assert_array_equal(interp.keys, original)
 
+    @may_pass_near_the_singular_set
     def test_adding_a_key_after_sampling_is_not_stale(self):
         interp = keyed(count=3)
         before = interp.sample(9)
@@ -108,6 +111,7 @@ class TestCopiesAndCaching:
         assert np.abs(after - before).max() > 1.0
         np.testing.assert_allclose(after[-1][:3, 3], [10, 10, 10], atol=1e-12)
 
+    @may_pass_near_the_singular_set
     def test_changing_a_setting_rebuilds(self):
         interp = keyed(count=5)
         natural = interp.sample(9)
@@ -256,6 +260,7 @@ class TestBadInput:
         with pytest.raises(error, match=match):
             keyed().getGLInterpolation(n)
 
+    @may_pass_near_the_singular_set
     def test_numpy_integer_counts_work(self):
         assert keyed().sample(np.int64(4)).shape == (4, 4, 4)
 

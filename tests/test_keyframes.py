@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 
 import glinterp
 from glinterp.keyframes import FIELDS, dumps, load, loads, save
+from conftest import may_pass_near_the_singular_set
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "keys" / "paper.json"
 finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, allow_subnormal=True)
@@ -48,6 +49,7 @@ def sampled(interp):
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(0, 7),
        method=st.sampled_from(glinterp.METHODS), tension=finite, offset=finite,
        timed=st.booleans(), inverse=st.booleans(), flags=st.integers(0, 2**7 - 1), closed=st.booleans())
+@may_pass_near_the_singular_set
 def test_round_trip_is_exact(tmp_path_factory, seed, count, method, tension, offset, timed, inverse, flags,
                              closed):
     rng = np.random.default_rng(seed)

@@ -16,6 +16,7 @@ import pytest
 
 import glinterp
 from _reference import random_rigid
+from conftest import may_pass_near_the_singular_set
 
 W = np.diag([1.0, 2.0, 3.0])
 
@@ -42,6 +43,7 @@ def build(method, case):
 @pytest.mark.parametrize("case", ["paper", "W", "inverse", "gl32", "random"])
 # The methods that existed before the refactor (min_acceleration came later and is
 # checked against its own independent references in tests/test_min_acceleration.py).
+@may_pass_near_the_singular_set
 @pytest.mark.parametrize("method", ("natural", "cardinal", "bezier", "geodesic"))
 def test_order0_results_are_bit_for_bit_the_pinned_ones(method, case):
     got = build(method, case).tolist()

@@ -25,7 +25,8 @@ def test_plot_writes_a_png_of_the_asked_size_with_curves_in_every_axes(tmp_path,
     out = tmp_path / "motion.png"
     status = cli.main(["plot", str(out), "--quantity", quantity, "--size", f"{size[0]}x{size[1]}"])
     assert status == 0, capsys.readouterr().err
-    assert Image.open(out).size == size
+    with Image.open(out) as image:
+        assert image.size == size
     pixels, ink = axes_boxes(out)
     rows = [0, 1] if quantity == "speed" else [0, 1, 2, 3]
     assert all(ink[q] > 0.01 for q in rows), ink              # lines, ticks, labels in every axes
@@ -57,7 +58,8 @@ def test_plot_of_a_scene_with_methods_it_cannot_build_skips_them(tmp_path, capsy
     assert cli.main(["plot", str(out), "--scene", str(scene), "--methods", "natural,cardinal"]) == 0
     err = capsys.readouterr().err
     assert "skipped cardinal" in err and "needs at least 4 keys" in err
-    assert Image.open(out).size == (1200, 800)
+    with Image.open(out) as image:
+        assert image.size == (1200, 800)
 
 
 @pytest.mark.parametrize("argv,match", [

@@ -214,14 +214,14 @@ def test_offscreen_refuses_a_size_beyond_the_context_limits(egl_ctx):
 def test_gif_shows_the_cube_moving_along_the_curve(egl_ctx, tmp_path):
     path = tmp_path / "moving.gif"
     render_gif(egl_ctx, paper_scene(), path, Settings(11), size=(320, 240), frames=6)
-    gif = Image.open(path)
-    assert gif.n_frames == 6
     centres = []
-    for index in (0, 5):
-        gif.seek(index)
-        rows, columns = np.nonzero(blue_mask(np.asarray(gif.convert("RGB"))))
-        assert len(rows) > 20
-        centres.append((columns.mean(), rows.mean()))
+    with Image.open(path) as gif:
+        assert gif.n_frames == 6
+        for index in (0, 5):
+            gif.seek(index)
+            rows, columns = np.nonzero(blue_mask(np.asarray(gif.convert("RGB"))))
+            assert len(rows) > 20
+            centres.append((columns.mean(), rows.mean()))
     assert centres[0][0] < 160 < centres[1][0]    # from the left key to the right one
 
 

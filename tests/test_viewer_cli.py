@@ -281,11 +281,13 @@ def test_render_a_scene_file_and_a_gif(tmp_path):
     out = tmp_path / "two.png"
     result = run("render", str(out), "--scene", str(scene), "--size", "320x240", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert Image.open(out).size == (320, 240)
+    with Image.open(out) as image:
+        assert image.size == (320, 240)
     gif = tmp_path / "two.gif"
     result = run("render", str(gif), "--scene", str(scene), "--size", "160x120", "--gif", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert Image.open(gif).n_frames > 10
+    with Image.open(gif) as image:
+        assert image.n_frames > 10
 
 
 @pytest.mark.gl
@@ -294,7 +296,8 @@ def test_render_overwrites_an_existing_picture(tmp_path):
     out.write_bytes(b"old")
     result = run("render", str(out), "--size", "64x48", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert Image.open(out).size == (64, 48)
+    with Image.open(out) as image:
+        assert image.size == (64, 48)
 
 
 def test_console_script_and_python_m_share_main():
