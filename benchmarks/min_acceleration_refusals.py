@@ -1,13 +1,14 @@
 """How often the minimum-acceleration solver refuses random key sets, and how long a
 build takes, by outcome (one core).
 
-    python benchmarks/min_acceleration_refusals.py [--sets 300] [--seed 0]
+    python benchmarks/min_acceleration_refusals.py [--sets 300] [--seed 0] [--closed]
 
 Key sets: 2-7 uniformly random rotations (scipy's ``Rotation.random``), translations
 of random scale (1e-3 to 1e6), gaps between key times uniform in [0.01, 2] s: the
 uneven gaps are what the solver finds hardest (see the README's min_acceleration
 section). A refusal is glinterp's ``GlinterpError``; anything else escaping is a bug
-and stops the script.
+and stops the script. ``--closed``: every key set a closed loop (3-7 keys, as
+``closed=True`` needs), back at its first key one more random gap after the last.
 """
 
 import argparse
@@ -28,30 +29,34 @@ import glinterp
 from glinterp import GlinterpError, Interpolator
 
 
-def random_key_set(rng):
-    count = int(rng.integers(2, 8))
+def random_key_set(rng, closed):
+    """Keys, their times and the settings of the loop (empty when open)."""
+    count = int(rng.integers(3 if closed else 2, 8))
     keys = np.tile(np.eye(4), (count, 1, 1))
     keys[:, :3, :3] = Rotation.random(count, random_state=int(rng.integers(1 << 31))).as_matrix()
     keys[:, :3, 3] = rng.normal(size=(count, 3)) * 10 ** rng.uniform(-3, 6)
-    return keys, np.cumsum(rng.uniform(0.01, 2, count))
+    times = np.cumsum(rng.uniform(0.01, 2, count + closed))
+    loop = {"closed": True, "period": times[-1]} if closed else {}
+    return keys, times[:count], loop
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sets", type=int, default=300)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--closed", action="store_true", help="closed loops")
     args = parser.parse_args()
     print(f"CPU: {cpu_name()} (os.cpu_count() = {os.cpu_count()}); glinterp from {glinterp.__file__}")
     rng = np.random.default_rng(args.seed)
     seconds = collections.defaultdict(list)
     reasons = collections.Counter()
     for _ in range(args.sets):
-        keys, times = random_key_set(rng)
+        keys, times, loop = random_key_set(rng, args.closed)
         start = time.perf_counter()
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", glinterp.ProjectionWarning)
-                Interpolator("min_acceleration", keys=keys, times=times).sample(2)
+                Interpolator("min_acceleration", keys=keys, times=times, **loop).sample(2)
             outcome = "built"
         except GlinterpError as error:
             outcome = "refused"

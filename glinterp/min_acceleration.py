@@ -157,7 +157,7 @@ class MinAccelerationCurve:
         Which starting curves to minimise from (a subset of :data:`STARTS`, in
         any order); the lowest minimum is kept. All of them by default, with
         ``"winding"`` tried only if the others find no curve (see
-        :meth:`_minimise`); named alone, it runs. Not for closed loops.
+        :meth:`_minimise`); named alone, it runs.
     subdivisions : int
         Pieces per segment (4 by default; more is closer to the continuous
         optimum and slower to build).
@@ -220,8 +220,6 @@ class MinAccelerationCurve:
         m = self.SUBDIVISIONS if subdivisions is None else _checked_subdivisions(subdivisions)
         starts = _checked_starts(starts)
         self.period = None if period is None else _checked_period(period, times)
-        if self.period is not None and starts == ("winding",):
-            raise GlinterpError("starts: 'winding' does not close a loop (period=); name another start too")
         self._key_times = times.copy()
         if self.period is not None:
             # The loop: key 0 again at t = period, its node identified with node 0.
@@ -282,9 +280,9 @@ class MinAccelerationCurve:
         failures = []
         for name in starts:
             if name == "winding":
-                if best is not None or periodic:
+                if best is not None:
                     continue
-                counts = np.maximum(m, _winding_counts(times, rotations))
+                counts = np.maximum(m, _winding_counts(times, rotations, periodic))
             else:
                 counts = np.full(len(times) - 1, m)
             most = max(self._MAX_SUBDIVISIONS, 2 * int(counts.max()))
@@ -812,7 +810,7 @@ def _start_rotations(name, times, rotations, node_times, key_index, periodic):
             warnings.simplefilter("ignore", ProjectionWarning)
             nodes = project_so3(spline(node_times).reshape(-1, 3, 3))
     elif name == "winding":
-        spline, summed = _winding_spline(times, rotations)
+        spline, summed = _winding_spline(times, rotations, periodic)
         inner = rotations[segment] @ so3_exp(spline(node_times[:-1]) - summed[segment])
         nodes = np.concatenate([inner, rotations[-1:]])
     else:
@@ -845,20 +843,30 @@ def _halved_pieces(problem, nodes, segments):
     return np.ascontiguousarray(out)
 
 
-def _winding_spline(times, rotations):
+def _winding_spline(times, rotations, periodic):
     """The natural cubic spline S through the summed rotation increments between the keys
     (S(t_k) = sum_{i<k} log(R_i^T R_{i+1})), and those sums (K, 3): ``R_k exp(S(t) - S(t_k))``
-    runs from key k to key k + 1, turning as far as S moves."""
+    runs from key k to key k + 1, turning as far as S moves.
+
+    ``periodic``: the keys close a loop (the last is the first again, at the period).
+    The sums do not return to 0, so S is their drift at the mean rate plus the
+    periodic spline of the rest, whose S' and S'' match across the seam."""
     from scipy.interpolate import CubicSpline      # on first use
     rho = so3_log(np.swapaxes(rotations[:-1], -1, -2) @ rotations[1:])
     summed = np.concatenate([np.zeros((1, 3)), np.cumsum(rho, axis=0)])
-    return CubicSpline(times, summed, bc_type="natural"), summed
+    if not periodic:
+        return CubicSpline(times, summed, bc_type="natural"), summed
+    rate = summed[-1] / (times[-1] - times[0])
+    rest = summed - (times - times[0])[:, None] * rate
+    rest[-1] = rest[0]            # zero to rounding; scipy's periodic spline asks for equal ends
+    loop = CubicSpline(times, rest, bc_type="periodic")
+    return (lambda t: loop(t) + (np.asarray(t) - times[0])[..., None] * rate), summed
 
 
-def _winding_counts(times, rotations, samples=64):
+def _winding_counts(times, rotations, periodic, samples=64):
     """Pieces per segment for the winding start: its arc length in the segment (by
     ``samples`` chords) over ``_WINDING_PIECE_ANGLE``, rounded up."""
-    spline, _ = _winding_spline(times, rotations)
+    spline, _ = _winding_spline(times, rotations, periodic)
     u = np.linspace(0.0, 1.0, samples + 1)
     t = times[:-1, None] + u[None, :] * np.diff(times)[:, None]
     lengths = np.linalg.norm(np.diff(spline(t), axis=1), axis=-1).sum(axis=1)

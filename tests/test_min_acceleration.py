@@ -209,12 +209,17 @@ def test_keys_exactly_180_degrees_apart_no_warning_no_jump_deterministic():
     assert _max_step_angle(curve, times, 20001) <= 1.01 * speed.max() / 20000
 
 
+def _reference_nodes(times, m):
+    """The node times of tests/_optimal_reference.py's relaxation: m per segment, and the last key."""
+    return np.concatenate([(times[:-1, None] + np.arange(m) / m * np.diff(times)[:, None]).ravel(), times[-1:]])
+
+
 def _winding_start(times, rotations, m):
     """scipy's natural cubic spline of the summed rotation vectors between the keys, at
     the reference's m nodes per segment (tests/_optimal_reference.py)."""
     rot = Rotation.from_matrix(rotations)
     summed = np.concatenate([np.zeros((1, 3)), np.cumsum((rot[:-1].inv() * rot[1:]).as_rotvec(), axis=0)])
-    nodes = np.concatenate([(times[:-1, None] + np.arange(m) / m * np.diff(times)[:, None]).ravel(), times[-1:]])
+    nodes = _reference_nodes(times, m)
     segment = np.minimum(np.searchsorted(times, nodes, side="right") - 1, len(times) - 2)
     return (rot[segment] * Rotation.from_rotvec(CubicSpline(times, summed, bc_type="natural")(nodes)
                                                 - summed[segment])).as_matrix()
@@ -469,6 +474,35 @@ def test_closed_loop_cost_within_0_2_percent_of_the_independent_periodic_optimum
     assert optimum * (1 - 1e-3) <= cost <= optimum * 1.002
 
 
+def test_a_closed_loop_at_very_uneven_times_winds_through_its_long_segments():
+    # The keys of test_keys_at_very_uneven_times_wind_through_the_long_segment, closed
+    # back to the first key 0.03 s after the last: two short segments that turn far and a
+    # long one. The four short-way starts find no curve (the solver refused this loop
+    # before the winding start closed loops); the winding start does, C2 across the seam,
+    # at the cost of the independent optimum of its basin (the curve turns ~61 rad).
+    first = Rotation.from_rotvec(np.radians([150.0, 0.0, 0.0]))
+    rotations = Rotation.concatenate([Rotation.identity(), first,
+                                      first * Rotation.from_rotvec(np.radians([0.0, 105.0, 0.0]))]).as_matrix()
+    keys = rigid(rotations)
+    times, period = np.array([0.0, 0.03, 1.0]), 1.03
+    with pytest.raises(GlinterpError, match="keys: the minimum-acceleration solver"):
+        MinAccelerationCurve(times, keys, period=period, starts=STARTS[:-1])
+    curve = MinAccelerationCurve(times, keys, period=period)
+    assert curve.start == "winding"
+    np.testing.assert_allclose(curve(np.append(times, period)), np.concatenate([keys, keys[:1]]), rtol=0, atol=1e-12)
+    assert max(_seam_jumps(curve, period)) <= 1e-6
+    _check_c2_and_keys(curve, np.concatenate([keys, keys[:1]]), np.append(times, period))
+    assert fd_rotation_cost(curve, curve.breaks) == pytest.approx(curve.rotation_cost, rel=1e-8)
+    # The independent relaxation at 40 and 80 nodes per segment, started from this curve
+    # (from the winding start it reaches the same discrete minima: 74 s against 5 s at 80
+    # nodes), extrapolated
+    # to the continuous optimum (its error is O(1/m^2)): 1279843.799 against 1279843.788.
+    loop = np.append(times, period)
+    relaxed = [discrete_optimum(times, rotations, m, initial=curve(_reference_nodes(loop, m))[:, :3, :3],
+                                period=period)[0] for m in (40, 80)]
+    assert curve.rotation_cost == pytest.approx(relaxed[1] + (relaxed[1] - relaxed[0]) / 3, rel=1e-6)
+
+
 def test_period_errors_name_the_argument():
     keys = random_keys(3, 1)
     with pytest.raises(GlinterpError, match="period must be after the last key time"):
@@ -477,8 +511,7 @@ def test_period_errors_name_the_argument():
         MinAccelerationCurve([0, 1, 2], keys, period=np.inf)
     with pytest.raises(TypeError, match="period"):
         MinAccelerationCurve([0, 1, 2], keys, period="3")
-    with pytest.raises(GlinterpError, match=r"starts: 'winding' does not close a loop \(period=\)"):
-        MinAccelerationCurve([0, 1, 2], keys, period=3.0, starts=["winding"])
+    assert MinAccelerationCurve([0, 1, 2], keys, period=3.0, starts=["winding"]).start == "winding"
     closed = MinAccelerationCurve([0, 1, 2], keys, period=3.0, starts=["winding", "geodesic"])
     assert closed.start == "geodesic"
 
