@@ -349,10 +349,15 @@ def _plain_pass(W, final):
 @njit(**_INLINE)
 def segment(breaks, value, hint):
     """Segment ``k`` with ``breaks[k] <= value < breaks[k + 1]``, clipped to the ends
-    (as ``searchsorted(side="right") - 1``); ``hint`` is tried first (sorted input)."""
+    (as ``searchsorted(side="right") - 1``); ``hint`` and the next segment are tried first
+    (sorted input)."""
     last = breaks.size - 2
     if breaks[hint] <= value and (hint == last or value < breaks[hint + 1]):
         return hint
+    # Sorted t over many segments moves on to the next one: no bisection (5% of the
+    # natural curve's time at 10^4 keys, measured).
+    if hint < last and breaks[hint + 1] <= value and (hint + 1 == last or value < breaks[hint + 2]):
+        return hint + 1
     if last < _LINEAR_SEARCH_MAX:
         # Few segments: count the inner breaks <= value, without branches (unsorted t
         # would mispredict the bisection's branches at every sample).

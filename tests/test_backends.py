@@ -157,6 +157,25 @@ def test_evaluation_order_groups_unsorted_t_into_buckets():
         assert (np.maximum.accumulate(grouped) - grouped).max() <= width * (1 + 1e-12)
 
 
+@pytest.mark.skipif("numba" not in BACKENDS, reason="numba is not installed (pip install 'glinterp[fast]')")
+@pytest.mark.parametrize("segments", [1, 2, 3, 15, 16, 17, 1000])
+def test_the_kernels_segment_search_is_numpys_searchsorted_from_every_hint(segments):
+    from glinterp import kernels
+    rng = np.random.default_rng(segments)
+    breaks = np.cumsum(rng.uniform(0.1, 1.0, segments + 1))
+    values = np.concatenate([breaks, np.nextafter(breaks, -np.inf), rng.uniform(breaks[0] - 1, breaks[-1] + 1, 200),
+                             [-np.inf, np.inf]])
+    expected = np.clip(np.searchsorted(breaks, values, side="right") - 1, 0, segments - 1)
+    for hint in {0, segments // 2, segments - 1}:
+        found = [kernels.segment(breaks, value, hint) for value in values]
+        assert np.array_equal(found, expected), hint
+    # As sorted t walks through the breaks, each search starts from the last one's segment.
+    hint = 0
+    for value, segment in zip(np.sort(values), np.sort(expected)):
+        hint = kernels.segment(breaks, value, hint)
+        assert hint == segment
+
+
 @pytest.mark.parametrize("t, segments", [
     (np.linspace(0.0, 1.0, 1000), 100),                   # sorted: evaluated as it comes
     (np.random.default_rng(0).random(1000), 3),           # few segments: masked passes do better
