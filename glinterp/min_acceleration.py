@@ -269,7 +269,8 @@ class MinAccelerationCurve:
         far) have a minimum that spins many turns through the longer segment,
         as a natural cubic spline overshoots; starts that turn less than pi
         per segment do not reach it. This start does: the natural cubic spline
-        of the summed rotation increments between the keys, with pieces that
+        of the summed rotation increments between the keys (for a closed loop,
+        :func:`_winding_spline`'s periodic form), with pieces that
         turn ``_WINDING_PIECE_ANGLE`` at most (and up to twice as many again).
         Solved again with more pieces, it starts from its last minimum, whose
         pieces are halved (:func:`_halved_pieces`), not from the spline again:
