@@ -845,8 +845,8 @@ def _halved_pieces(problem, nodes, segments):
 
 
 def _winding_spline(times, rotations, periodic):
-    """The natural cubic spline S through the summed rotation increments between the keys
-    (S(t_k) = sum_{i<k} log(R_i^T R_{i+1})), and those sums (K, 3): ``R_k exp(S(t) - S(t_k))``
+    """A cubic spline S through the summed rotation increments between the keys, natural
+    ends (S(t_k) = sum_{i<k} log(R_i^T R_{i+1})), and those sums (K, 3): ``R_k exp(S(t) - S(t_k))``
     runs from key k to key k + 1, turning as far as S moves.
 
     ``periodic``: the keys close a loop (the last is the first again, at the period).

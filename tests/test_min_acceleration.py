@@ -225,15 +225,20 @@ def _winding_start(times, rotations, m):
                                                 - summed[segment])).as_matrix()
 
 
+def _spinning_rotations():
+    """Three key rotations: 150 degrees about x, then 105 about the new y."""
+    first = Rotation.from_rotvec(np.radians([150.0, 0.0, 0.0]))
+    return Rotation.concatenate([Rotation.identity(), first,
+                                 first * Rotation.from_rotvec(np.radians([0.0, 105.0, 0.0]))]).as_matrix()
+
+
 def test_keys_at_very_uneven_times_wind_through_the_long_segment():
     # 150 degrees in 0.03 s, then 105 degrees in 0.97 s: like a natural cubic spline,
     # the minimum carries the first segment's speed on and spins many turns through the
     # second. The four short-way starts find no curve (the solver refused these keys
     # before the winding start); the winding start does, and its cost is below the
     # independent relaxation's from the same kind of start.
-    first = Rotation.from_rotvec(np.radians([150.0, 0.0, 0.0]))
-    rotations = Rotation.concatenate([Rotation.identity(), first,
-                                      first * Rotation.from_rotvec(np.radians([0.0, 105.0, 0.0]))]).as_matrix()
+    rotations = _spinning_rotations()
     keys = rigid(rotations)
     times = np.array([0.0, 0.03, 1.0])
     with pytest.raises(GlinterpError, match="keys: the minimum-acceleration solver"):
@@ -480,24 +485,21 @@ def test_a_closed_loop_at_very_uneven_times_winds_through_its_long_segments():
     # long one. The four short-way starts find no curve (the solver refused this loop
     # before the winding start closed loops); the winding start does, C2 across the seam,
     # at the cost of the independent optimum of its basin (the curve turns ~61 rad).
-    first = Rotation.from_rotvec(np.radians([150.0, 0.0, 0.0]))
-    rotations = Rotation.concatenate([Rotation.identity(), first,
-                                      first * Rotation.from_rotvec(np.radians([0.0, 105.0, 0.0]))]).as_matrix()
+    rotations = _spinning_rotations()
     keys = rigid(rotations)
     times, period = np.array([0.0, 0.03, 1.0]), 1.03
+    loop = np.append(times, period)
     with pytest.raises(GlinterpError, match="keys: the minimum-acceleration solver"):
         MinAccelerationCurve(times, keys, period=period, starts=STARTS[:-1])
     curve = MinAccelerationCurve(times, keys, period=period)
     assert curve.start == "winding"
-    np.testing.assert_allclose(curve(np.append(times, period)), np.concatenate([keys, keys[:1]]), rtol=0, atol=1e-12)
     assert max(_seam_jumps(curve, period)) <= 1e-6
-    _check_c2_and_keys(curve, np.concatenate([keys, keys[:1]]), np.append(times, period))
+    _check_c2_and_keys(curve, np.concatenate([keys, keys[:1]]), loop)      # through the seam's key too
     assert fd_rotation_cost(curve, curve.breaks) == pytest.approx(curve.rotation_cost, rel=1e-8)
     # The independent relaxation at 40 and 80 nodes per segment, started from this curve
     # (from the winding start it reaches the same discrete minima: 74 s against 5 s at 80
-    # nodes), extrapolated
-    # to the continuous optimum (its error is O(1/m^2)): 1279843.799 against 1279843.788.
-    loop = np.append(times, period)
+    # nodes), extrapolated to the continuous optimum (its error is O(1/m^2)): 1279843.799
+    # against 1279843.788.
     relaxed = [discrete_optimum(times, rotations, m, initial=curve(_reference_nodes(loop, m))[:, :3, :3],
                                 period=period)[0] for m in (40, 80)]
     assert curve.rotation_cost == pytest.approx(relaxed[1] + (relaxed[1] - relaxed[0]) / 3, rel=1e-6)
