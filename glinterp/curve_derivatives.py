@@ -37,7 +37,7 @@ from .projection import project_so3
 
 __all__ = ["ppoly_jet", "bezier_jet", "bezier_derivative_controls", "geodesic_jet",
            "projected_jet", "ppoly_rate_table", "ppoly_rates", "ppoly_projected_jet", "bezier_rate_table",
-           "bezier_rates", "jet_rates", "check_rate_arguments", "RATE_CHUNK", "MAX_ORDER"]
+           "bezier_rates", "jet_rates", "check_rate_arguments", "rate_arrays", "RATE_CHUNK", "MAX_ORDER"]
 
 #: Samples per pass of :func:`jet_rates` (a multiple of the numpy path's chunk).
 RATE_CHUNK = 1 << 15
@@ -378,7 +378,7 @@ def ppoly_projected_jet(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, or
 
 
 def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int, *,
-                frame: str = "world", inverse: bool = False) -> list:
+                frame: str = "world", inverse: bool = False, out: list | None = None) -> list:
     """Angular and linear velocity (and acceleration) of a projected piecewise cubic.
 
     Parameters
@@ -394,11 +394,13 @@ def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int
     inverse : bool
         The rates of the inverse poses ``N(t)^{-1}`` (``interpolate_inverse``;
         the spline then holds the inverted keys).
+    out : list of ndarray, each shape (n, 6), optional
+        Where to write the rates (:func:`rate_arrays`); new arrays if not given.
 
     Returns
     -------
     list of ndarray, each shape (n, 6)
-        ``[[omega, v]]`` for order 1, ``[[omega, v], [d omega/dt, d2p/dt2]]``
+        ``out`` if given. ``[[omega, v]]`` for order 1, ``[[omega, v], [d omega/dt, d2p/dt2]]``
         for order 2: equal to :func:`~glinterp.motion.angular_jet` (and
         :func:`~glinterp.motion.inverse_jet`) of :func:`projected_jet`.
 
@@ -414,23 +416,23 @@ def ppoly_rates(breaks: np.ndarray, table: np.ndarray, t: np.ndarray, order: int
     """
     check_rate_arguments(order, frame, inverse)
     t = np.asarray(t, dtype=np.float64)
+    out = rate_arrays(t.size, order, out)
     if backend() == "numba" and table.shape[2] == 4:
-        return _rates_compiled(breaks, table, t, order, frame, inverse)
-    return _rates_numpy(breaks, table, t, order, frame, inverse)
+        return _rates_compiled(breaks, table, t, order, frame, inverse, out)
+    return _rates_numpy(breaks, table, t, order, frame, inverse, out=out)
 
 
-def _rates_compiled(breaks, table, t, order, frame, inverse):
+def _rates_compiled(breaks, table, t, order, frame, inverse, out):
     """The compiled kernel (glinterp/kernels.py); the samples its Newton iteration does
     not accept, and the error of a sample on the singular set, come from the numpy path."""
     from . import kernels
     flat = np.ascontiguousarray(t.reshape(-1))
-    out = [np.empty((flat.size, 6)) for _ in range(order)]
     rejected = np.zeros(flat.size, dtype=bool)
     singular = kernels.cubic_rates(flat, np.ascontiguousarray(breaks, dtype=np.float64),
                                    np.ascontiguousarray(table), order, frame == "world", bool(inverse),
                                    out[0], out[-1], rejected)
     if singular >= 0:
-        return _rates_numpy(breaks, table, t, order, frame, inverse)     # raises its error
+        return _rates_numpy(breaks, table, t, order, frame, inverse, out=out)     # raises its error
     # Each sample on its own (runs=False): the rejected ones differ with the cut into workers.
     _recompute(out, rejected, lambda bad: _rates_numpy(breaks, table, flat[bad], order, frame, inverse,
                                                        runs=False))
@@ -445,8 +447,8 @@ def _recompute(out, rejected, exact):
             rates[bad] = values
 
 
-def _rates_numpy(breaks, table, t, order, frame, inverse, runs=True):
-    out = [np.empty((t.size, 6)) for _ in range(order)]
+def _rates_numpy(breaks, table, t, order, frame, inverse, runs=True, out=None):
+    out = rate_arrays(t.size, order, out)
     for start, stop, (Q, _, w, P, p) in _projected_chunks(breaks, table, t, order, runs):
         for k in range(1, order + 1):
             angular = float(math.factorial(k)) * w[k]           # body rate of N (order k - 1)
@@ -509,7 +511,48 @@ def check_rate_arguments(order, frame, inverse=False) -> None:
         raise TypeError(f"inverse must be a bool, got {type(inverse).__name__} {inverse!r}")
 
 
-def jet_rates(derivatives, t: np.ndarray, order: int, frame: str, inverse: bool) -> list:
+def rate_arrays(n: int, order: int, out: list | None = None) -> list:
+    """Where a curve's ``rates`` of ``n`` samples go: ``out`` if given, else ``order`` new arrays.
+
+    Parallel evaluation hands each thread its piece of the result
+    (glinterp/parallel.py), so that the rates are written in place once
+    instead of into new arrays that are then copied: at 10^6 samples those
+    copies, and the fresh pages they touch, cost more than a third of the
+    time on two threads (benchmarks/rate_kernels.py).
+
+    Parameters
+    ----------
+    n : int
+        The number of samples.
+    order : {1, 2}
+    out : list of ndarray, each shape (n, 6), float64, C-contiguous, optional
+
+    Returns
+    -------
+    list of ndarray, each shape (n, 6)
+        ``out``, or new (uninitialised) arrays.
+
+    Raises
+    ------
+    ValueError
+        ``out`` of another length, shape, dtype or layout.
+
+    Examples
+    --------
+    >>> [a.shape for a in rate_arrays(3, 2)]
+    [(3, 6), (3, 6)]
+    """
+    if out is None:
+        return [np.empty((n, 6)) for _ in range(order)]
+    if len(out) != order or any(a.shape != (n, 6) or a.dtype != np.float64 or not a.flags.c_contiguous
+                                for a in out):
+        raise ValueError(f"out must be {order} C-contiguous float64 arrays of shape ({n}, 6), got "
+                         f"{[(a.shape, str(a.dtype), a.flags.c_contiguous) for a in out]}")
+    return out
+
+
+def jet_rates(derivatives, t: np.ndarray, order: int, frame: str, inverse: bool, *,
+              out: list | None = None) -> list:
     """``[[omega, v], ...]`` of any curve from its ``derivatives`` jets, in passes of RATE_CHUNK samples.
 
     Parameters
@@ -521,11 +564,13 @@ def jet_rates(derivatives, t: np.ndarray, order: int, frame: str, inverse: bool)
     frame : {"world", "body"}
     inverse : bool
         The rates of the inverse poses (:func:`~glinterp.motion.inverse_jet`).
+    out : list of ndarray, each shape (n, 6), optional
+        Where to write the rates (:func:`rate_arrays`); new arrays if not given.
 
     Returns
     -------
     list of ndarray, each shape (n, 6)
-        :func:`~glinterp.motion.angular_jet` of the jets.
+        :func:`~glinterp.motion.angular_jet` of the jets (``out`` if given).
 
     Raises
     ------
@@ -541,7 +586,7 @@ def jet_rates(derivatives, t: np.ndarray, order: int, frame: str, inverse: bool)
     >>> jet_rates(curve.derivatives, np.array([1.0]), 1, "world", False)[0].round(12).tolist()
     [[0.0, 0.0, 0.785398163397, 0.0, 0.0, 0.0]]
     """
-    out = [np.empty((t.size, 6)) for _ in range(order)]
+    out = rate_arrays(t.size, order, out)
     for start in range(0, t.size, RATE_CHUNK):
         stop = min(start + RATE_CHUNK, t.size)
         jet = derivatives(t[start:stop], order)
@@ -610,7 +655,8 @@ _BEZIER_DIRECT_MAX = 64
 
 
 def bezier_rates(control: np.ndarray, t0: float, t1: float, W: np.ndarray, t: np.ndarray, order: int, *,
-                 frame: str = "world", inverse: bool = False, table: tuple | None = None) -> list:
+                 frame: str = "world", inverse: bool = False, table: tuple | None = None,
+                 out: list | None = None) -> list:
     """Angular and linear velocity (and acceleration) of a Bezier curve projected onto SE(3).
 
     Parameters
@@ -628,6 +674,8 @@ def bezier_rates(control: np.ndarray, t0: float, t1: float, W: np.ndarray, t: np
         The rates of the inverse poses (``interpolate_inverse``).
     table : tuple, optional
         :func:`bezier_rate_table` of the same curve and ``W`` (built here if not given).
+    out : list of ndarray, each shape (n, 6), optional
+        Where to write the rates (:func:`rate_arrays`); new arrays if not given.
 
     Returns
     -------
@@ -652,18 +700,19 @@ def bezier_rates(control: np.ndarray, t0: float, t1: float, W: np.ndarray, t: np
     check_rate_arguments(order, frame, inverse)
     t = np.ascontiguousarray(np.asarray(t, dtype=np.float64).reshape(-1))
 
-    def exact(samples):
+    out = rate_arrays(t.size, order, out)
+
+    def exact(samples, into=None):
         return jet_rates(lambda x, k: projected_jet(bezier_jet(control, t0, t1, x, k), W), samples, order,
-                         frame, bool(inverse))
+                         frame, bool(inverse), out=into)
     if backend() != "numba":
-        return exact(t)
+        return exact(t, out)
     from . import rate_kernels
     data = bezier_rate_table(control, t0, t1, W) if table is None else table
-    out = [np.empty((t.size, 6)) for _ in range(order)]
     rejected = np.zeros(t.size, dtype=bool)
     singular = rate_kernels.bezier_rates(t, np.array([t0, t1], dtype=np.float64), *data, order,
                                          frame == "world", bool(inverse), out[0], out[-1], rejected)
     if singular >= 0:
-        return exact(t)                # raises the numpy path's error
+        return exact(t, out)                # raises the numpy path's error
     _recompute(out, rejected, lambda bad: exact(t[bad]))
     return out

@@ -3,7 +3,7 @@
 import numpy as np
 
 from .backends import backend
-from .curve_derivatives import geodesic_jet
+from .curve_derivatives import geodesic_jet, rate_arrays
 from .motion import FRAMES
 from .errors import GlinterpError
 from .lie import so3_log
@@ -196,7 +196,8 @@ class GeodesicCurve(SE3Curve):
         """
         return geodesic_jet(self._times, self._angles, self._jet_table, t, order)
 
-    def rates(self, t: np.ndarray, order: int, *, frame: str = "world", inverse: bool = False) -> list:
+    def rates(self, t: np.ndarray, order: int, *, frame: str = "world", inverse: bool = False,
+              out: list | None = None) -> list:
         """Angular and linear velocity (and acceleration) in closed form: the fast path.
 
         Parameters
@@ -207,11 +208,15 @@ class GeodesicCurve(SE3Curve):
         frame : {"world", "body"}
         inverse : bool
             The rates of the inverse poses (``interpolate_inverse``).
+        out : list of ndarray, each shape (n, 6), optional
+            Where to write the rates (:func:`glinterp.curve_derivatives.rate_arrays`);
+            new arrays if not given.
 
         Returns
         -------
         list of ndarray, each shape (n, 6)
-            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``. On segment
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]`` (``out``
+            if given). On segment
             k the body rate ``w = log(R_k^T R_{k+1}) / h_k`` and ``p' = (p_{k+1} -
             p_k) / h_k`` are constant: ``omega_world = R w``, both accelerations
             are 0. For the inverse ``[[R^T, -R^T p], [0, 1]]``: ``omega_world =
@@ -238,15 +243,15 @@ class GeodesicCurve(SE3Curve):
         if frame not in FRAMES:
             raise GlinterpError(f"frame must be 'world' or 'body', got {frame!r}")
         t = np.asarray(t, dtype=np.float64).reshape(-1)
+        out = rate_arrays(t.size, order, out)
         if backend() == "numba":
-            return self._rates_compiled(t, order, frame, inverse)
+            return self._rates_compiled(t, order, frame, inverse, out)
         k = np.clip(np.searchsorted(self._times, t, side="right") - 1, 0, len(self._angles) - 1)
         h = (self._times[k + 1] - self._times[k])[:, None]
         w = self._omegas[k] / h
         dp = (self._translations[k + 1] - self._translations[k]) / h
         M = self(t)
         R = M[:, :3, :3]
-        out = [np.empty((t.size, 6)) for _ in range(order)]
         if not inverse:
             out[0][:, :3] = np.einsum("nij,nj->ni", R, w) if frame == "world" else w
             out[0][:, 3:] = dp
@@ -262,10 +267,9 @@ class GeodesicCurve(SE3Curve):
             out[1][:, 3:] = -np.cross(w, np.cross(w, q)) + 2.0 * np.cross(w, u)
         return out
 
-    def _rates_compiled(self, t, order, frame, inverse):
+    def _rates_compiled(self, t, order, frame, inverse, out):
         """:meth:`rates` by the compiled kernel (glinterp/rate_kernels.py), the same formulas."""
         from . import rate_kernels
-        out = [np.empty((t.size, 6)) for _ in range(order)]
         rate_kernels.geodesic_rates(np.ascontiguousarray(t), np.ascontiguousarray(self._times, dtype=np.float64),
                                     self._pieces_table, np.ascontiguousarray(self._angles),
                                     np.ascontiguousarray(self._omegas), order, frame == "world", bool(inverse),

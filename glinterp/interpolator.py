@@ -1233,6 +1233,14 @@ class Interpolator:
             return curve
         values = keys[:, :3, :].reshape(len(keys), 12)
         rotation_values = values[:, list(ROTATION_ENTRIES)]
+        if self.method != "bezier":
+            # The splines' slopes, in the units of the key times: scipy refuses
+            # non-finite ones with its own error, so refuse them first.
+            knots = times if period is None else np.append(times, period)
+            slopes = np.diff(np.concatenate([values, values[:1]]) if period is not None else values, axis=0) \
+                / np.diff(knots)[:, None]
+            _check_curve_bound(slopes, "keys and times (the steps between keys over their spacing)",
+                               "scale the keys down or space the key times further apart")
         if self.method == "natural":
             ambient = NaturalCurve(times, values, period=period)
             breaks = times if period is None else np.append(times, period)
@@ -1296,11 +1304,12 @@ class _ProjectedCurve(SE3Curve):
         """``[M, M', ...]`` (n, 4, 4) each: the ambient jet projected (``projected_jet``)."""
         return projected_jet(self._ambient.derivatives(t, order), self._W)
 
-    def rates(self, t, order, *, frame, inverse=False):
-        """``[[omega, v], ...]`` (n, 6): the splines' fused fast path, else the generic jets."""
+    def rates(self, t, order, *, frame, inverse=False, out=None):
+        """``[[omega, v], ...]`` (n, 6), into ``out`` if given: the splines' fused fast path,
+        else the generic jets."""
         if hasattr(self._ambient, "rates"):
-            return self._ambient.rates(t, order, self._W, frame=frame, inverse=inverse)
-        return jet_rates(self.derivatives, t, order, frame, inverse)
+            return self._ambient.rates(t, order, self._W, frame=frame, inverse=inverse, out=out)
+        return jet_rates(self.derivatives, t, order, frame, inverse, out=out)
 
     def singular_intervals(self, knots):
         """The certified scan of the ambient rotation block (:func:`singular_intervals`)."""
@@ -1334,11 +1343,12 @@ class _InverseCurve(SE3Curve):
         """The jet of the inverse poses (:func:`glinterp.motion.inverse_jet`)."""
         return inverse_jet(self._curve.derivatives(t, order))
 
-    def rates(self, t, order, *, frame):
-        """The inverse motion's rates: the inner fast path with ``inverse``, or the generic jets."""
+    def rates(self, t, order, *, frame, out=None):
+        """The inverse motion's rates (into ``out`` if given): the inner fast path with
+        ``inverse``, or the generic jets."""
         if hasattr(self._curve, "rates"):
-            return self._curve.rates(t, order, frame=frame, inverse=True)
-        return jet_rates(self._curve.derivatives, t, order, frame, True)
+            return self._curve.rates(t, order, frame=frame, inverse=True, out=out)
+        return jet_rates(self._curve.derivatives, t, order, frame, True, out=out)
 
     def singular_intervals(self, knots):
         """The inner curve's (the inverted keys' ambient curve is what is projected)."""
@@ -1373,21 +1383,31 @@ def _frame(frame):
 
 def _curve_rates(curve, t, order, frame, workers=1):
     """Rates of order ``order`` (n, 6) of any curve the Interpolator builds, on ``workers`` threads."""
+    # Each piece checks its own rates, on its own thread; an overflow there is that
+    # check's clear error, not numpy's warning.
     if hasattr(curve, "rates"):
-        def rates(x):
-            return curve.rates(x, order, frame=frame)
+        def rates(x, out):
+            with np.errstate(over="ignore", invalid="ignore"):
+                return _finite_rates(x, curve.rates(x, order, frame=frame, out=out))
     else:
-        def rates(x):
-            return jet_rates(curve.derivatives, x, order, frame, False)
+        def rates(x, out):
+            with np.errstate(over="ignore", invalid="ignore"):
+                return _finite_rates(x, jet_rates(curve.derivatives, x, order, frame, False, out=out))
     # The compiled kernels compute each sample alone; the numpy path per chunk of
     # RATE_CHUNK (glinterp/parallel.py: pieces then start on chunk boundaries).
     chunk = None if backend() == "numba" else RATE_CHUNK
     t = np.ascontiguousarray(t, dtype=np.float64)
-    rates = rates_parallel(rates, t, order, workers, chunk=chunk)[order - 1]
-    if not np.isfinite(rates).all():
-        where = float(t[np.flatnonzero(~np.isfinite(rates).all(axis=1))[0]])
+    return rates_parallel(rates, t, order, workers, chunk=chunk)[order - 1]
+
+
+def _finite_rates(t, rates):
+    """``rates``, if the returned order (the last) is finite at every ``t``; else the
+    error that names the first ``t`` where it is not."""
+    if not np.isfinite(rates[-1]).all():
+        where = float(t[np.flatnonzero(~np.isfinite(rates[-1]).all(axis=1))[0]])
         raise GlinterpError(f"the derivative at t = {where!r} is not finite: the curve passes "
-                            "through the projection's singular set or overflows float64 there")
+                            "through the projection's singular set there, or its rates overflow "
+                            "float64 (keys far apart at key times close together)")
     return rates
 
 
@@ -1463,12 +1483,13 @@ class _UnitTimeCurve(SE3Curve):
         jet = self._curve.derivatives(self._unit(t), order)
         return [M if k == 0 else M * self._span ** -k for k, M in enumerate(jet)]
 
-    def rates(self, t, order, *, frame, inverse=False):
-        """``[[omega, v], ...]``: the inner curve's compiled rates at the unit times, order ``k``
-        divided by ``span^k`` (numba); the rates of :meth:`derivatives` (numpy)."""
+    def rates(self, t, order, *, frame, inverse=False, out=None):
+        """``[[omega, v], ...]`` (into ``out`` if given): the inner curve's compiled rates at
+        the unit times, order ``k`` divided by ``span^k`` (numba); the rates of
+        :meth:`derivatives` (numpy)."""
         if backend() != "numba":
-            return jet_rates(self.derivatives, t, order, frame, inverse)
-        rates = self._curve.rates(self._unit(t), order, frame=frame, inverse=inverse)
+            return jet_rates(self.derivatives, t, order, frame, inverse, out=out)
+        rates = self._curve.rates(self._unit(t), order, frame=frame, inverse=inverse, out=out)
         for k, values in enumerate(rates, start=1):
             values *= self._span ** -k
         return rates
@@ -1482,8 +1503,9 @@ def _check_curve_bound(values, name, hint="scale the keys down"):
     """Raise, naming ``name``, if ``values`` (coefficient magnitudes) may overflow float64."""
     bound = np.max(np.abs(values))
     if not bound < _CURVE_BOUND:
-        raise GlinterpError(f"{name}: the curve would overflow float64 (coefficients reach "
-                            f"{bound:.3g}, the limit is {_CURVE_BOUND:g}); {hint}")
+        reach = f"reach {bound:.3g}" if np.isfinite(bound) else "are not finite"
+        raise GlinterpError(f"{name}: the curve would overflow float64 (coefficients {reach}, "
+                            f"the limit is {_CURVE_BOUND:g}); {hint}")
 
 
 def _sample_count(n):
@@ -1550,7 +1572,11 @@ def _check_rigid(keys, name_of, orthonormal=True):
 
 
 def _check_in_domain(t, domain):
+    """``t`` clamped to ``domain`` (``t`` itself when it lies inside: two reductions,
+    no copy), or the error for a ``t`` beyond it by more than rounding."""
     start, end = domain
+    if t.size and start <= t.min() and t.max() <= end:
+        return t
     slack = 1e-12 * max(1.0, abs(start), abs(end))
     outside = (t < start - slack) | (t > end + slack)
     if np.any(outside):

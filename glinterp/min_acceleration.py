@@ -77,7 +77,7 @@ import numpy as np
 
 from ._checks import as_float_array, as_scalar
 from .backends import backend
-from .curve_derivatives import check_rate_arguments, jet_rates
+from .curve_derivatives import check_rate_arguments, jet_rates, rate_arrays
 from .errors import GlinterpError, ProjectionWarning
 from .lie import so3_exp, so3_log
 from .projection import project_so3
@@ -487,7 +487,7 @@ class MinAccelerationCurve:
             result.append(dddM)
         return result
 
-    def rates(self, t, order, *, frame="world", inverse=False):
+    def rates(self, t, order, *, frame="world", inverse=False, out=None):
         """Angular and linear velocity (and acceleration) at ``t``, analytic.
 
         Parameters
@@ -497,11 +497,15 @@ class MinAccelerationCurve:
         frame : {"world", "body"}
         inverse : bool
             The rates of the inverse poses (``interpolate_inverse``).
+        out : list of ndarray, each shape (n, 6), optional
+            Where to write the rates (:func:`glinterp.curve_derivatives.rate_arrays`);
+            new arrays if not given.
 
         Returns
         -------
         list of ndarray, each shape (n, 6)
-            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``: under
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]`` (``out``
+            if given): under
             the ``"numba"`` backend the compiled kernel
             (glinterp/rate_kernels.py: body ``omega = J_r(r) r'``, ``d omega/dt
             = J_r(r) r'' + (dJ_r/dt) r'`` per sample), otherwise
@@ -528,11 +532,11 @@ class MinAccelerationCurve:
         check_rate_arguments(order, frame, inverse)
         t = np.asarray(t, dtype=np.float64).reshape(-1)
         if backend() != "numba":
-            return jet_rates(self.derivatives, t, order, frame, bool(inverse))
+            return jet_rates(self.derivatives, t, order, frame, bool(inverse), out=out)
         from . import rate_kernels
         if self.period is not None:          # as _lookup
             t = self.domain[0] + np.mod(t - self.domain[0], self.period - self.domain[0])
-        out = [np.empty((t.size, 6)) for _ in range(order)]
+        out = rate_arrays(t.size, order, out)
         rate_kernels.rotation_vector_rates(np.ascontiguousarray(t), self._kernel[1], self._kernel[2],
                                            _SERIES, _TAYLOR_S, order, frame == "world", bool(inverse),
                                            out[0], out[-1])

@@ -190,7 +190,11 @@ def rates_parallel(rates, t: np.ndarray, count: int, workers: int, *, chunk: int
     Parameters
     ----------
     rates : callable
-        ``rates(t_piece) -> [array (m, 6), ...]`` (``count`` arrays), a curve's derivative path.
+        ``rates(t_piece, out) -> [array (m, 6), ...]`` (``count`` arrays), a curve's
+        derivative path. ``out`` is ``None`` (new arrays) or the piece's views of the
+        result, which ``rates`` fills and returns: each thread writes its piece in
+        place, so no piece is copied (at 10^6 samples, copies and the fresh pages
+        they touch would cost more than the second thread saves).
     t : ndarray, shape (n,), float64
     count : int
         How many arrays ``rates`` returns (the derivative order).
@@ -221,8 +225,8 @@ def rates_parallel(rates, t: np.ndarray, count: int, workers: int, *, chunk: int
     >>> from glinterp import rotation
     >>> curve = GeodesicCurve(np.array([0.0, 1.0]), np.stack([np.eye(4), rotation(90, 0, 0, 1)]))
     >>> t = np.linspace(0.0, 1.0, 20000)
-    >>> one = rates_parallel(lambda x: curve.rates(x, 1), t, 1, 1, chunk=None)
-    >>> two = rates_parallel(lambda x: curve.rates(x, 1), t, 1, 2, chunk=None)
+    >>> one = rates_parallel(lambda x, out: curve.rates(x, 1, out=out), t, 1, 1, chunk=None)
+    >>> two = rates_parallel(lambda x, out: curve.rates(x, 1, out=out), t, 1, 2, chunk=None)
     >>> bool(np.array_equal(one[0], two[0]))
     True
     """
@@ -238,14 +242,13 @@ def rates_parallel(rates, t: np.ndarray, count: int, workers: int, *, chunk: int
     steps = -(-n // step)
     pieces = min(workers, max(n // _MIN_PER_WORKER, 1), steps)
     if pieces <= 1:
-        return rates(t)
+        return rates(t, None)
     bounds = [min(n, step * (steps * p // pieces)) for p in range(pieces + 1)]
     out = [np.empty((n, 6)) for _ in range(count)]
 
-    def piece(p):                 # each thread copies its own piece into place
+    def piece(p):
         lo, hi = bounds[p], bounds[p + 1]
-        for target, values in zip(out, rates(t[lo:hi])):
-            target[lo:hi] = values
+        rates(t[lo:hi], [target[lo:hi] for target in out])
     pool = _pool(pieces)
     for future in [pool.submit(piece, p) for p in range(pieces)]:
         future.result()

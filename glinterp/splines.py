@@ -156,7 +156,7 @@ class CubicCurve:
         return ppoly_jet(self._spline.x, self._spline.c, t, order)
 
     def rates(self, t: np.ndarray, order: int, W: np.ndarray, *, frame: str = "world",
-              inverse: bool = False) -> list:
+              inverse: bool = False, out: list | None = None) -> list:
         """Velocities (and accelerations) of the curve projected onto SE(3) under ``W``: the fast path.
 
         Parameters
@@ -168,11 +168,14 @@ class CubicCurve:
         frame : {"world", "body"}
         inverse : bool
             The rates of the inverse poses (``interpolate_inverse``).
+        out : list of ndarray, each shape (n, 6), optional
+            Where to write the rates (:func:`glinterp.curve_derivatives.rate_arrays`);
+            new arrays if not given.
 
         Returns
         -------
         list of ndarray, each shape (n, 6)
-            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]`` (``out`` if given)
             (:func:`glinterp.curve_derivatives.ppoly_rates`: spline rows, the
             Newton projection of order-0 sampling and the projection's jet,
             chunk by chunk in structure-of-arrays layout). The per-segment
@@ -195,7 +198,7 @@ class CubicCurve:
         cached = getattr(self, "_rate_table", None)
         if cached is None or cached[0] != key:
             cached = self._rate_table = (key, ppoly_rate_table(self._spline.c, W))
-        return ppoly_rates(self._spline.x, cached[1], t, order, frame=frame, inverse=inverse)
+        return ppoly_rates(self._spline.x, cached[1], t, order, frame=frame, inverse=inverse, out=out)
 
 
 class NaturalCurve(CubicCurve):
@@ -540,7 +543,7 @@ class BezierCurve:
         return bezier_jet(self._values, *self.domain, t, order)
 
     def rates(self, t: np.ndarray, order: int, W: np.ndarray, *, frame: str = "world",
-              inverse: bool = False) -> list:
+              inverse: bool = False, out: list | None = None) -> list:
         """Velocities (and accelerations) of the curve projected onto SE(3) under ``W``.
 
         Parameters
@@ -553,11 +556,14 @@ class BezierCurve:
         frame : {"world", "body"}
         inverse : bool
             The rates of the inverse poses (``interpolate_inverse``).
+        out : list of ndarray, each shape (n, 6), optional
+            Where to write the rates (:func:`glinterp.curve_derivatives.rate_arrays`);
+            new arrays if not given.
 
         Returns
         -------
         list of ndarray, each shape (n, 6)
-            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]``
+            ``[[omega, v]]`` or ``[[omega, v], [d omega/dt, d2p/dt2]]`` (``out`` if given)
             (:func:`glinterp.curve_derivatives.bezier_rates`: the compiled
             kernel under the ``"numba"`` backend, the projected jets of
             :meth:`derivatives` otherwise). The kernel's table for ``W`` is
@@ -581,7 +587,7 @@ class BezierCurve:
         if cached is None or cached[0] != key:
             cached = self._rate_table = (key, bezier_rate_table(self._values, *self.domain, W))
         return bezier_rates(self._values, *self.domain, W, t, order, frame=frame, inverse=inverse,
-                            table=cached[1])
+                            table=cached[1], out=out)
 
 
 def _exact_projection(curve, W):

@@ -375,3 +375,28 @@ def test_fuzz_every_entry_point(name, call, value):
             assert name == "gl.IglMultInterpolated(apply)"
             return
     assert finite_everywhere(result), f"{name} returned a non-finite result for {value!r}"
+
+
+# Keys 1e250 apart 1e-60 s apart: the slopes (1e310) overflow float64, the poses do not.
+FAR_KEYS_CLOSE_TIMES = dict(keys=[glinterp.translation(0, 0, 0), glinterp.translation(1e250, 0, 0),
+                                  glinterp.translation(2e250, 1, 0), glinterp.translation(2e250, 5, 0)],
+                            times=[0.0, 1e-60, 2e-60, 3e-60])
+
+
+@pytest.mark.parametrize("method", ["natural", "cardinal"])
+def test_splines_whose_slopes_overflow_are_refused_naming_keys_and_times(method):
+    with pytest.raises(GlinterpError, match=r"keys and times \(the steps between keys over their spacing\): the "
+                       r"curve would overflow float64 \(coefficients are not finite.*space the key times further"):
+        Interpolator(method, **FAR_KEYS_CLOSE_TIMES).sample(3)
+
+
+@pytest.mark.parametrize("method", ["bezier", "geodesic", "min_acceleration"])
+def test_rates_that_overflow_are_one_clear_error_on_every_thread(method):
+    interp = Interpolator(method, **FAR_KEYS_CLOSE_TIMES)
+    t = np.linspace(*interp.domain, 70001)
+    assert np.isfinite(interp(t)).all()          # the poses stay in range
+    for workers in (1, 2):
+        # pyproject.toml makes warnings errors: numpy's overflow warnings would fail this first.
+        with pytest.raises(GlinterpError, match=r"the derivative at t = 0\.0 is not finite: .*its rates overflow "
+                           r"float64 \(keys far apart at key times close together\)"):
+            interp(t, order=1, workers=workers)

@@ -274,6 +274,18 @@ class TestBadInput:
             interp(np.nan)
         np.testing.assert_allclose(interp(1 + 1e-14), interp(1.0))   # rounding slack only
 
+    @may_pass_near_the_singular_set
+    def test_t_within_rounding_of_the_range_is_clamped_and_the_callers_array_kept(self):
+        interp = keyed()
+        for order in (0, 1):
+            t = np.array([0.25, 1.0 + 1e-14, -1e-14, 0.5])
+            given = t.copy()
+            values = interp(t, order=order)
+            assert np.array_equal(t, given)
+            assert np.array_equal(values[1:3], interp(np.array([1.0, 0.0]), order=order))
+            inside = np.array([0.25, 0.5, 1.0])
+            assert np.array_equal(interp(inside, order=order)[[0, 1]], values[[0, 3]])
+
     @pytest.mark.parametrize("settings, match", [
         (dict(method="spline"), "method must be one of 'natural', 'cardinal', 'bezier', 'geodesic', 'min_acceleration', got 'spline'"),
         (dict(W=-np.eye(3)), "W must be positive definite"),

@@ -209,3 +209,72 @@ def test_bad_workers_for_derivatives(value, error, match):
     for call in (lambda: interp.sample(10, order=1, workers=value), lambda: interp(0.5, order=2, workers=value)):
         with pytest.raises(error, match=match):
             call()
+
+
+def _curves_with_rates(method):
+    """The curve class of ``method`` on random keys, and its ``rates`` with any extra argument bound."""
+    from glinterp.geodesic import GeodesicCurve
+    from glinterp.min_acceleration import MinAccelerationCurve
+    from glinterp.splines import BezierCurve, CardinalCurve, NaturalCurve
+    rng = np.random.default_rng(4)
+    times = np.cumsum(rng.uniform(0.5, 1.5, 6))
+    keys = random_walk_keys(rng, 6, step_degrees=50.0)
+    values = keys[:, :3, :].reshape(6, 12)
+    W = random_spd(rng, condition=4.0)
+    if method == "geodesic":
+        return times, GeodesicCurve(times, keys).rates
+    if method == "min_acceleration":
+        return times, MinAccelerationCurve(times, keys).rates
+    ambient = {"natural": lambda: NaturalCurve(times, values), "cardinal": lambda: CardinalCurve(times, values, 0.3),
+               "bezier": lambda: BezierCurve(times, values)}[method]()
+    return times, lambda t, order, **options: ambient.rates(t, order, W, **options)
+
+
+@pytest.mark.parametrize("method", glinterp.METHODS)
+def test_curves_write_their_rates_into_the_arrays_they_are_given(evaluation_backend, method):
+    times, rates = _curves_with_rates(method)
+    t = np.random.default_rng(1).uniform(times[0], times[-1], 3000)
+    for order in (1, 2):
+        for inverse in (False, True):
+            expected = rates(t, order, frame="body", inverse=inverse)
+            # Views into a larger array, as the threads of glinterp/parallel.py get them.
+            whole = [np.full((t.size + 10, 6), np.nan) for _ in range(order)]
+            given = [a[5:-5] for a in whole]
+            returned = rates(t, order, frame="body", inverse=inverse, out=given)
+            assert all(a is b for a, b in zip(returned, given))
+            for a, b in zip(given, expected):
+                assert np.array_equal(a, b)
+            assert all(np.isnan(a[:5]).all() and np.isnan(a[-5:]).all() for a in whole)
+
+
+def test_each_thread_writes_its_piece_of_the_rates_in_place():
+    from glinterp.parallel import rates_parallel
+    t = np.linspace(0.0, 1.0, 100_000)
+    seen = []
+
+    def rates(x, out):
+        seen.append(out)
+        out = [np.empty((x.size, 6)) for _ in range(2)] if out is None else out
+        for k, a in enumerate(out):
+            a[:] = x[:, None] * (k + 1)
+        return out
+    result = rates_parallel(rates, t, 2, 2, chunk=None)
+    assert len(seen) == 2 and all(out is not None for out in seen)
+    for k in range(2):
+        pieces = [out[k] for out in seen]
+        assert all(np.shares_memory(piece, result[k]) for piece in pieces)
+        assert sum(len(piece) for piece in pieces) == t.size
+        assert np.array_equal(result[k], np.outer(t, np.full(6, k + 1.0)))
+    seen.clear()
+    rates_parallel(rates, t, 2, 1, chunk=None)
+    assert seen == [None]
+
+
+def test_rate_arrays_refuses_arrays_of_another_shape_or_layout():
+    from glinterp.curve_derivatives import rate_arrays
+    good = np.empty((4, 6))
+    assert rate_arrays(4, 1, [good])[0] is good
+    for out in ([good], [good, np.empty((4, 5))], [good, np.empty((4, 6), np.float32)],
+                [good, np.empty((6, 4)).T]):
+        with pytest.raises(ValueError, match=r"out must be 2 C-contiguous float64 arrays of shape \(4, 6\)"):
+            rate_arrays(4, 2, out)
