@@ -517,8 +517,9 @@ def rate_arrays(n: int, order: int, out: list | None = None) -> list:
     Parallel evaluation hands each thread its piece of the result
     (glinterp/parallel.py), so that the rates are written in place once
     instead of into new arrays that are then copied: at 10^6 samples those
-    copies, and the fresh pages they touch, cost more than a third of the
-    time on two threads (benchmarks/rate_kernels.py).
+    copies, and the fresh pages they touch, cost a fifth of the time on two
+    threads (natural order 1 under numba: 38 against 30 ms on the
+    development machine; benchmarks/rate_kernels.py measures the scaling).
 
     Parameters
     ----------

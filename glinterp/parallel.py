@@ -193,8 +193,8 @@ def rates_parallel(rates, t: np.ndarray, count: int, workers: int, *, chunk: int
         ``rates(t_piece, out) -> [array (m, 6), ...]`` (``count`` arrays), a curve's
         derivative path. ``out`` is ``None`` (new arrays) or the piece's views of the
         result, which ``rates`` fills and returns: each thread writes its piece in
-        place, so no piece is copied (at 10^6 samples, copies and the fresh pages
-        they touch would cost more than the second thread saves).
+        place, so no piece is copied (:func:`glinterp.curve_derivatives.rate_arrays`
+        gives what the copies cost).
     t : ndarray, shape (n,), float64
     count : int
         How many arrays ``rates`` returns (the derivative order).
