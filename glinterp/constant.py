@@ -4,7 +4,7 @@ import numpy as np
 
 from .errors import GlinterpError
 from .lie import inverse as se3_inverse
-from .sampling import SE3Curve
+from .sampling import SE3Curve, check_translations
 
 __all__ = ["ConstantCurve", "MAX_ORDER"]
 
@@ -84,6 +84,8 @@ class ConstantCurve(SE3Curve):
         [-1.0, -2.0, -3.0, 1.0]
         """
         matrix = self._inverse if inverse else self._pose
+        if np.size(t):
+            check_translations(matrix[:3, 3:], np.ravel(t)[:1], out.dtype)
         out = out[:np.size(t)]
         out[...] = matrix.T.reshape(16) if gl else matrix
 

@@ -971,16 +971,27 @@ class Interpolator:
         # then scale back: int |x^(k)|^p dt = span^(1 - k p) int |d^k x / du^k|^p du.
         start, span = curve.breaks[0], curve.breaks[-1] - curve.breaks[0]
         order, power = COST_KINDS[kind], (1 if kind == "distance" else 2)
+        # Translations beyond 2^64 are integrated scaled down by a power of two (exact;
+        # the translation cost scales back by its power), so that the squares inside
+        # the integrand do not overflow where the cost itself does not.
+        biggest = float(np.abs(self.keys[:, :3, 3]).max())
+        beyond = max(0, int(np.frexp(biggest)[1]) - 64)
+        shrink = np.ldexp(1.0, -beyond)
 
         def unit_derivatives(u, k):
             jet = curve.derivatives(np.clip(start + span * u, *curve.domain), k)
-            return [M if j == 0 else M * span ** j for j, M in enumerate(jet)]
-        unit = motion_cost(unit_derivatives, (curve.breaks - start) / span, kind=kind)
-        with np.errstate(over="ignore"):
+            jet = [M * span ** j if j else M.copy() for j, M in enumerate(jet)]
+            for M in jet:
+                M[:, :3, 3] *= shrink
+            return jet
+        # An overflow on the way is the clear error below, not numpy's warning.
+        with np.errstate(over="ignore", invalid="ignore"):
+            unit = motion_cost(unit_derivatives, (curve.breaks - start) / span, kind=kind)
             scale = float(span) ** (1 - order * power)
-            result = Cost(unit.rotation * scale, unit.translation * scale)
+            result = Cost(unit.rotation * scale, float(np.ldexp(unit.translation * scale, power * beyond)))
         if not np.isfinite(result.total):
-            raise GlinterpError(f"the {kind} cost overflows float64 for key times spanning {span:g}")
+            raise GlinterpError(f"the {kind} cost overflows float64 (key times spanning {span:g}, "
+                                f"translations up to {biggest:.3g})")
         return result
 
     @property

@@ -754,22 +754,22 @@ def _invert(W):
 
 
 @njit(**_OPTIONS)
-def _first_not_finite(W, m, start, places):
+def _first_beyond(W, m, start, places, limit):
     """The lowest index (in ``t``) of the block's samples whose translation is not
-    finite, or -1: position ``j`` is sample ``_place(places, start + j)``."""
-    finite = 0
+    finite or beyond ``limit`` in magnitude, or -1: position ``j`` is sample
+    ``_place(places, start + j)``."""
+    within = 0
     for j in range(BLOCK):
-        # x - x is 0 for a finite x and NaN for inf or NaN: one test for both.
+        # False for NaN and inf too (limit is finite): one test for all three.
         for a in range(3):
-            value = W[(_P + a) * _STRIDE + j]
-            finite += _pick(value - value == 0.0, 1, 0)
-    if finite == 3 * BLOCK:
+            within += _pick(abs(W[(_P + a) * _STRIDE + j]) <= limit, 1, 0)
+    if within == 3 * BLOCK:
         return -1
     first = -1
     for j in range(m):
         i = _place(places, start + j)
         for a in range(3):
-            if not np.isfinite(W[(_P + a) * _STRIDE + j]) and (first < 0 or i < first):
+            if not abs(W[(_P + a) * _STRIDE + j]) <= limit and (first < 0 or i < first):
                 first = i
     return first
 
@@ -792,7 +792,7 @@ def _store(W, m, start, places, out, gl, inverse):
 
 
 @njit(**_OPTIONS)
-def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project, rejected):
+def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project, rejected, limit):
     """Evaluate, project (if ``project``) and write the poses at ``t`` (n,) into ``out`` (n * 16,).
 
     ``places`` (n,) is the order of evaluation (:func:`evaluation_order`):
@@ -800,7 +800,9 @@ def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project
     ``places[i]``; empty, ``t`` is evaluated as it comes. ``rejected[i]`` is set
     to True where the Newton iteration did not accept sample ``i`` (its row is
     garbage; the caller recomputes it exactly). Returns the index of a sample
-    whose translation is not finite (the lowest of its block), or -1.
+    whose translation is not finite or beyond ``limit`` (the largest finite value
+    of ``out``'s dtype, so that no entry rounds to inf; the lowest of its block),
+    or -1.
     """
     W = np.empty(_ROWS * _STRIDE)
     segments, passes = _grouping_space()
@@ -823,7 +825,7 @@ def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project
                 rejected[_place(places, start + j)] = W[_ACCEPTED * _STRIDE + j] == 0.0
         if inverse:
             _invert(W)
-        bad = _first_not_finite(W, m, start, places)
+        bad = _first_beyond(W, m, start, places, limit)
         if bad >= 0:
             return bad
         _store(W, m, start, places, out, gl, inverse)

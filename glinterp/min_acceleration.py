@@ -81,7 +81,7 @@ from .curve_derivatives import check_rate_arguments, jet_rates, rate_arrays
 from .errors import GlinterpError, ProjectionWarning
 from .lie import so3_exp, so3_log
 from .projection import project_so3
-from .sampling import KERNEL_ROTATION_VECTOR, write_compiled
+from .sampling import KERNEL_ROTATION_VECTOR, check_translations, write_compiled
 
 __all__ = ["MinAccelerationCurve", "STARTS"]
 
@@ -90,6 +90,10 @@ __all__ = ["MinAccelerationCurve", "STARTS"]
 STARTS = ("geodesic", "geodesic_long", "natural", "rotation_spline", "winding")
 # The winding start's pieces turn at most this much (radians) in its first solve.
 _WINDING_PIECE_ANGLE = np.pi / 4
+# A winding start that needs more pieces than this is refused at once: its curve spins
+# that many eighths of a turn between the keys. Key times 1e-6 of their neighbours apart
+# asked for 2e5-4e5 pieces, and the solver ran for minutes, then out of memory.
+_WINDING_MAX_PIECES = 2048
 
 # Costs closer than this (relative, with an absolute floor) are a tie, which the earlier
 # start wins: the short-way geodesic's and the long way's constant-rate turns between two
@@ -284,6 +288,7 @@ class MinAccelerationCurve:
                 if best is not None:
                     continue
                 counts = np.maximum(m, _winding_counts(times, rotations, periodic))
+                _check_winding(counts, times)
             else:
                 counts = np.full(len(times) - 1, m)
             most = max(self._MAX_SUBDIVISIONS, 2 * int(counts.max()))
@@ -385,6 +390,7 @@ class MinAccelerationCurve:
             Q, p = self._poses_soa(chunk)
             if inverse:
                 p = -np.einsum("ijm,im->jm", Q.reshape(3, 3, -1), p)
+            check_translations(p, chunk, flat.dtype)
             dest = flat[start:start + chunk.size]
             for row, column in rot_cols:
                 dest[:, column] = Q[row]
@@ -866,6 +872,18 @@ def _winding_spline(times, rotations, periodic):
     rest[-1] = rest[0]            # zero to rounding; scipy's periodic spline asks for equal ends
     loop = CubicSpline(times, rest, bc_type="periodic")
     return (lambda t: loop(t) + (np.asarray(t) - times[0])[..., None] * rate), summed
+
+
+def _check_winding(counts, times):
+    """Refuse a winding start of more than ``_WINDING_MAX_PIECES`` pieces, naming the
+    uneven key times that make it spin."""
+    if counts.sum() > _WINDING_MAX_PIECES:
+        gaps = np.diff(times)
+        raise GlinterpError(
+            f"times: too uneven for the minimum-acceleration curve, whose rotation would spin about "
+            f"{counts.sum() * _WINDING_PIECE_ANGLE / (2 * np.pi):.3g} turns between the keys (key gaps "
+            f"from {gaps.min():.3g} to {gaps.max():.3g} of the mean gap): space the keys more evenly, "
+            "or use method 'natural' or 'geodesic'")
 
 
 def _winding_counts(times, rotations, periodic, samples=64):

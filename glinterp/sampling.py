@@ -22,6 +22,7 @@ one set of acceptance rules, and the SVD for every matrix it hands back.
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import DTypeLike
 
 from ._polar import CHUNK, rotation_factor_scaled, scratch
 from . import lie
@@ -30,7 +31,7 @@ from .errors import GlinterpError
 
 __all__ = ["ROWS", "CHUNK", "SE3Curve", "PoseWriter", "ambient_rows",
            "newton_rotations", "KERNEL_CUBIC", "KERNEL_GEODESIC", "KERNEL_BEZIER", "KERNEL_ROTATION_VECTOR",
-           "write_compiled", "scatter_rows", "sorting_order"]
+           "write_compiled", "scatter_rows", "sorting_order", "check_translations"]
 
 #: Curve kinds of the compiled kernels (:mod:`glinterp.kernels`): a piecewise
 #: cubic (``PPoly`` coefficients), the piecewise geodesic, a Bezier curve, a
@@ -364,7 +365,7 @@ class PoseWriter:
             poses = self._exact(t[bad])
             if inverse:
                 poses = lie.inverse(poses, check=False)
-            _check_translations(poses[:, :3, 3].T, t[bad])
+            check_translations(poses[:, :3, 3].T, t[bad], flat.dtype)
             flat[bad] = (np.swapaxes(poses, -1, -2) if gl else poses).reshape(-1, 16)
 
     def _write_compiled(self, t, flat, gl, inverse):
@@ -373,9 +374,14 @@ class PoseWriter:
         kind, breaks, table, extra = self._kernel
         rejected = np.zeros(t.size, dtype=bool)
         first_bad = kernels.write_poses(t, kernels.evaluation_order(t, kind, breaks.size - 1), kind, breaks, table, extra,
-                                        flat.reshape(-1), gl, inverse, self._exact is not None, rejected)
+                                        flat.reshape(-1), gl, inverse, self._exact is not None, rejected,
+                                        float(np.finfo(flat.dtype).max))
         if first_bad >= 0:
-            _check_translations(np.full((3, 1), np.inf), t[first_bad:first_bad + 1])
+            at = t[first_bad:first_bad + 1]
+            pose = np.full((1, 4, 4), np.inf)
+            if flat.dtype != np.float64:
+                self.write(at, pose, inverse=inverse)    # raises if float64 overflows too
+            raise _beyond_error(pose[0, :3, 3], float(at[0]), flat.dtype)
         return np.flatnonzero(rejected)
 
     def _write_numpy(self, t, flat, gl, inverse, zeroed):
@@ -401,7 +407,7 @@ class PoseWriter:
         def emit(start, stop, V, scale):
             if inverse:
                 _invert_translation(V, scale)
-            _check_translations(V[_TRANSLATION:_TRANSLATION + 3], t[start:stop])
+            check_translations(V[_TRANSLATION:_TRANSLATION + 3], t[start:stop], flat.dtype)
             chunk_out = flat[start:stop] if order is None else chunk_buffer[:stop - start]
             for row, column in rotation_columns:
                 np.multiply(V[row], scale, out=chunk_out[:, column])
@@ -522,13 +528,53 @@ def scatter_rows(out: np.ndarray, where: np.ndarray, rows: np.ndarray) -> None:
     out.reshape(len(out), -1).view(item)[:, 0][where] = rows.reshape(len(rows), -1).view(item)[:, 0]
 
 
-def _check_translations(p, t):
-    """The final guard: no non-finite pose leaves the library (rotation rows are
-    bounded by construction; translations can overflow for extreme keys)."""
-    if not np.isfinite(p).all():
-        where = int(np.flatnonzero(~np.isfinite(p).all(axis=0))[0])
-        raise GlinterpError(f"the pose at t = {float(t[where])!r} overflows float64: the keys' "
-                            "translations (or W, tension) are too large; scale the keys down")
+def check_translations(p: np.ndarray, t: np.ndarray, dtype: DTypeLike = np.float64) -> None:
+    """The final guard of every curve's ``write``: no pose leaves the library whose
+    translation is not finite, or would round to inf in the output's dtype.
+
+    Rotation rows are bounded by construction; translations can overflow for
+    extreme keys, and beyond ~3.4e38 they do not fit float32.
+
+    Parameters
+    ----------
+    p : ndarray, shape (3, m)
+        The translations, one column per sample (float64).
+    t : ndarray, shape (m,)
+        Their parameters, for the message.
+    dtype : numpy float dtype
+        The output's.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    GlinterpError
+        Naming the first ``t`` whose translation is not finite or beyond ``dtype``'s range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> check_translations(np.array([[1e39], [0.0], [0.0]]), np.array([0.5]), np.float32)
+    Traceback (most recent call last):
+    ...
+    glinterp.errors.GlinterpError: the pose at t = 0.5 has a translation of 1e+39, beyond the float32 range (3.4e+38): ask for float64, or scale the keys down
+    """
+    within = np.isfinite(p) if dtype == np.float64 else np.abs(p) <= np.finfo(dtype).max
+    if not within.all():
+        where = int(np.flatnonzero(~within.all(axis=0))[0])
+        raise _beyond_error(p[:, where], float(t[where]), dtype)
+
+
+def _beyond_error(p, t, dtype):
+    """The error for the pose at ``t`` whose translation ``p`` (3,) does not fit ``dtype``."""
+    if np.isfinite(p).all():
+        name = np.dtype(dtype).name
+        return GlinterpError(f"the pose at t = {t!r} has a translation of {np.abs(p).max():.3g}, beyond the "
+                             f"{name} range ({np.finfo(dtype).max:.3g}): ask for float64, or scale the keys down")
+    return GlinterpError(f"the pose at t = {t!r} overflows float64: the keys' translations (or W, tension) "
+                         "are too large; scale the keys down")
 
 
 def _invert_translation(V, scale):

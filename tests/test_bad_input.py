@@ -400,3 +400,16 @@ def test_rates_that_overflow_are_one_clear_error_on_every_thread(method):
         with pytest.raises(GlinterpError, match=r"the derivative at t = 0\.0 is not finite: .*its rates overflow "
                            r"float64 \(keys far apart at key times close together\)"):
             interp(t, order=1, workers=workers)
+
+
+@pytest.mark.parametrize("method", glinterp.METHODS)
+@pytest.mark.parametrize("count", [1, 5])
+@pytest.mark.parametrize("inverse", [False, True])
+def test_float32_poses_beyond_its_range_are_refused_not_inf(method, count, inverse):
+    # Translations up to 4e39 fit float64; float32 ends at 3.4e38, where a cast gives inf.
+    keys = [glinterp.translation(1e39 * (k + 1), 0, 0) @ glinterp.rotation(40 * k, 1, 2, 3) for k in range(count)]
+    interp = Interpolator(method, keys=keys, interpolate_inverse=inverse)
+    assert np.isfinite(interp.getGLInterpolation(50)).all()
+    with pytest.raises(GlinterpError, match=r"the pose at t = [0-9.e-]+ has a translation of [0-9.]+e\+39, beyond "
+                       r"the float32 range \(3\.4e\+38\): ask for float64, or scale the keys down"):
+        interp.getGLInterpolation(50, dtype=np.float32)

@@ -252,6 +252,19 @@ def test_keys_at_very_uneven_times_wind_through_the_long_segment():
     assert curve.rotation_cost < relaxed
 
 
+@pytest.mark.parametrize("closed", [False, True])
+def test_keys_too_uneven_to_wind_are_refused_at_once(closed):
+    # The same keys at 1e-4 s, then 1 s: the winding start's spline spins some 1,600
+    # turns through the long segment. Solving that (2e5-4e5 pieces for gaps 1e-6 of their
+    # neighbours) took minutes and then ran out of memory; refused, it takes seconds.
+    keys = rigid(_spinning_rotations())
+    options = dict(times=[0.0, 1e-4, 1.0], period=1.2) if closed else dict(times=[0.0, 1e-4, 1.0])
+    with pytest.raises(GlinterpError, match=r"times: too uneven for the minimum-acceleration curve, whose rotation "
+                       r"would spin about [0-9.e+]+ turns between the keys \(key gaps from 0\.000\d+ to [0-9.]+ of the "
+                       r"mean gap\): space the keys more evenly, or use method 'natural' or 'geodesic'"):
+        glinterp.Interpolator("min_acceleration", keys=keys, closed=closed, **options).sample(3)
+
+
 def test_keys_that_scipys_rotation_spline_fails_on_give_our_error_or_a_curve():
     # scipy's RotationSpline (one of the starts) overflows on these keys (172 degrees in
     # 0.017 s after 1.4 s per key) and raises ValueError; that start is skipped, silently.

@@ -195,6 +195,25 @@ def test_cost_closed_forms():
         assert geodesic.copy(method=method).cost("jerk").translation == pytest.approx(third, rel=1e-10)
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_cost_of_huge_translations_is_the_scaled_cost_or_a_clear_overflow(method):
+    # Translation costs scale as s^p (p = 1 for distance, 2 for acceleration), rotation
+    # costs not at all. The integrand's squares overflowed from |p| ~ 1e154 on, and the
+    # quadrature then reported a singular set that is not there.
+    def keys(s):
+        return [glinterp.translation(s * k * k, -s * k, 0) @ glinterp.rotation(10 * k, 0, 0, 1) for k in range(5)]
+    unit = Interpolator(method, keys=keys(1.0))
+    huge = Interpolator(method, keys=keys(1e200))
+    assert huge.cost("distance").translation == pytest.approx(1e200 * unit.cost("distance").translation, rel=1e-9)
+    assert huge.cost("distance").rotation == pytest.approx(unit.cost("distance").rotation, rel=1e-9)
+    if unit.cost().translation > 0.0:      # the geodesic's is 0
+        with pytest.raises(GlinterpError, match=r"the acceleration cost overflows float64 \(key times spanning 1, "
+                           r"translations up to 1\.6e\+201\)"):
+            huge.cost()
+    else:
+        assert huge.cost() == unit.cost()
+
+
 def test_cost_of_the_paper_keys_natural_is_1555():
     assert round(glinterp.paper_interpolator("natural").cost().rotation) == 1555
 
