@@ -987,8 +987,11 @@ class Interpolator:
         # An overflow on the way is the clear error below, not numpy's warning.
         with np.errstate(over="ignore", invalid="ignore"):
             unit = motion_cost(unit_derivatives, (curve.breaks - start) / span, kind=kind)
-            scale = float(span) ** (1 - order * power)
-            result = Cost(unit.rotation * scale, float(np.ldexp(unit.translation * scale, power * beyond)))
+            # numpy's power, not Python's: an overflow is inf (the error below), not OverflowError;
+            # and a zero cost stays zero however far the key times scale it.
+            scale = np.float64(span) ** (1 - order * power)
+            result = Cost(float(unit.rotation * scale) if unit.rotation else 0.0,
+                          float(np.ldexp(unit.translation * scale, power * beyond)) if unit.translation else 0.0)
         if not np.isfinite(result.total):
             raise GlinterpError(f"the {kind} cost overflows float64 (key times spanning {span:g}, "
                                 f"translations up to {biggest:.3g})")

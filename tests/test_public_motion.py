@@ -214,6 +214,20 @@ def test_cost_of_huge_translations_is_the_scaled_cost_or_a_clear_overflow(method
         assert huge.cost() == unit.cost()
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_a_cost_that_key_times_scale_beyond_float64_is_a_clear_error(method):
+    # The jerk cost scales as span^-5: 1e475 at key times 1e-95 apart. Python's float
+    # power raised OverflowError there.
+    keys = [glinterp.translation(k, 0, 0) @ glinterp.rotation(10 * k, 0, 0, 1) for k in range(5)]
+    interp = Interpolator(method, keys=keys, times=np.arange(5) * 2.5e-96)
+    with pytest.raises(GlinterpError, match=r"the jerk cost overflows float64 \(key times spanning [15]e-9[56], "
+                       r"translations up to 4\)"):
+        interp.cost("jerk")
+    # The distance cost does not depend on the time scale.
+    assert interp.cost("distance").translation == pytest.approx(
+        Interpolator(method, keys=keys, times=np.arange(5) * 0.25).cost("distance").translation, rel=1e-12)
+
+
 def test_cost_of_the_paper_keys_natural_is_1555():
     assert round(glinterp.paper_interpolator("natural").cost().rotation) == 1555
 
