@@ -41,6 +41,12 @@ def fd_rates(interp, t, h, frame):
 
 def piece_breaks(interp):
     times = interp.times
+    if interp.method == "min_acceleration":
+        # Its pieces (SUBDIVISIONS per key segment for these keys, none turning far): a
+        # finite-difference stencil across a piece's end sees the jerk jump there.
+        from glinterp.min_acceleration import MinAccelerationCurve
+        fractions = np.arange(MinAccelerationCurve.SUBDIVISIONS) / MinAccelerationCurve.SUBDIVISIONS
+        return np.append(times[:-1, None] + np.diff(times)[:, None] * fractions, times[-1])
     return {"cardinal": times[1:-1], "bezier": times[[0, -1]]}.get(interp.method, times)
 
 
