@@ -12,6 +12,7 @@ wrong and *how*. The split follows the library's rule for bad input:
 """
 
 import numbers
+import warnings
 
 import numpy as np
 
@@ -76,6 +77,28 @@ def _real_array(value, name):
         return np.asarray(raw, dtype=np.float64)
     except OverflowError:              # a Python int beyond the float range
         raise GlinterpError(f"{name} must be finite, got an integer beyond the float64 range") from None
+
+
+def as_gl_dtype(value, name="dtype"):
+    """``numpy.float32`` or ``numpy.float64`` (what OpenGL's matrices hold) as a dtype,
+    from anything numpy reads as one ("float32", ``np.float64``, ``np.dtype("f4")``).
+
+    Raises TypeError if numpy reads no dtype in ``value`` (``"abc"``; its parser
+    raises ValueError or SyntaxError for some strings), GlinterpError for any
+    other dtype. numpy's DeprecationWarning for an old alias (``"a"``) is not
+    passed on: that value is refused anyway.
+    """
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            dtype = np.dtype(value)
+    except (TypeError, ValueError, SyntaxError) as exc:
+        raise TypeError(f"{name} must be numpy.float32 or numpy.float64, got {value!r} "
+                        f"(not a numpy dtype: {exc})") from None
+    if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
+        raise GlinterpError(f"{name} must be numpy.float32 or numpy.float64 (what OpenGL's matrices "
+                            f"hold), got {dtype}")
+    return dtype
 
 
 def _check_real_type(value, name):

@@ -48,7 +48,7 @@ import contextlib
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
-from ._checks import as_scalar
+from ._checks import as_gl_dtype, as_scalar
 from .errors import GlinterpError
 from .glmatrix import to_gl
 from .interpolator import Interpolator
@@ -593,7 +593,7 @@ def column_major(t: float, dtype: DTypeLike = np.float32, *,
     [4.0, 0.0, 5.5, 1.0]
     """
     matrix = _target(interp)(_gl_parameter(t, "column_major(t)"))
-    return to_gl(matrix, dtype=_column_dtype(dtype))
+    return to_gl(matrix, dtype=as_gl_dtype(dtype, "column_major(t): dtype"))
 
 
 # ----------------------------------------------------------------------
@@ -677,12 +677,3 @@ def _core_profile(GL, GLError):
     return bool(int(np.asarray(mask).ravel()[0]) & GL.GL_CONTEXT_CORE_PROFILE_BIT)
 
 
-def _column_dtype(dtype):
-    """float32 or float64, else TypeError (not a dtype) or GlinterpError (another dtype)."""
-    try:
-        dtype = np.dtype(dtype)
-    except (TypeError, ValueError, SyntaxError) as exc:    # numpy parses strings: "," is a SyntaxError
-        raise TypeError(f"column_major(t): dtype must be numpy.float32 or numpy.float64, got {dtype!r}") from exc
-    if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
-        raise GlinterpError(f"column_major(t): dtype must be numpy.float32 or numpy.float64, got {dtype}")
-    return dtype

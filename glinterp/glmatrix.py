@@ -19,7 +19,7 @@ implementation of ``gluLookAt`` (libGLU ``project.c``).
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike, NDArray
 
-from ._checks import as_float_array, as_point3, as_scalar
+from ._checks import as_float_array, as_gl_dtype, as_point3, as_scalar
 from .errors import GlinterpError
 
 __all__ = ["translation", "rotation", "look_at", "to_gl", "from_gl"]
@@ -217,7 +217,7 @@ def to_gl(M: ArrayLike, dtype: DTypeLike = np.float64) -> NDArray[np.floating]:
     array([1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 1., 2., 3., 1.])
     """
     M = as_float_array(M, "M", (4, 4))
-    dtype = _gl_dtype(dtype)
+    dtype = as_gl_dtype(dtype)
     with np.errstate(over="ignore"):
         out = np.ascontiguousarray(np.swapaxes(M, -1, -2), dtype=dtype).reshape(M.shape[:-2] + (16,))
     if dtype != np.float64 and not np.isfinite(out).all():
@@ -255,14 +255,6 @@ def from_gl(array: ArrayLike) -> Matrix:
     return np.swapaxes(array.reshape(array.shape[:-1] + (4, 4)), -1, -2).copy()
 
 
-def _gl_dtype(dtype):
-    try:
-        dtype = np.dtype(dtype)
-    except TypeError:
-        raise TypeError(f"dtype must be a numpy dtype (np.float32 or np.float64), got {dtype!r}") from None
-    if dtype not in (np.float32, np.float64):
-        raise GlinterpError(f"dtype must be float32 or float64 (what OpenGL's matrices hold), got {dtype}")
-    return dtype
 
 
 def _coincide(eye, center, forward, distance):

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
-from ._checks import as_count, as_flag, as_float_array, as_metric, as_point3, as_scalar, as_times
+from ._checks import as_count, as_flag, as_float_array, as_gl_dtype, as_metric, as_point3, as_scalar, as_times
 from .constant import ConstantCurve
 from .backends import backend
 from .curve_derivatives import RATE_CHUNK, jet_rates, projected_jet
@@ -222,7 +222,9 @@ class Interpolator:
             raise GlinterpError(f"method must be one of {', '.join(map(repr, METHODS))}, got {value!r}")
         if value == "min_acceleration" and hasattr(self, "_W"):
             _check_metric_for(value, self._W)
-        self._method = value
+        # A str subclass (numpy's str_ from an array of names) is stored as the plain
+        # name, so that messages and files say 'natural', not np.str_('natural').
+        self._method = str(value)
         self._curve = None
 
     @property
@@ -650,7 +652,7 @@ class Interpolator:
         [4.0, 0.0, 5.5, 1.0]
         """
         n = _sample_count(n)
-        dtype = _float_dtype(dtype)
+        dtype = as_gl_dtype(dtype)
         workers = as_workers(workers)
         curve = self._build()
         # np.empty, not np.zeros: a large np.zeros is fresh pages from the OS, whose first
@@ -1531,14 +1533,6 @@ def _sample_count(n):
     return n
 
 
-def _float_dtype(dtype):
-    try:
-        dtype = np.dtype(dtype)
-    except (TypeError, ValueError, SyntaxError) as exc:    # numpy parses strings: "," is a SyntaxError
-        raise TypeError(f"dtype must be numpy.float32 or numpy.float64, got {dtype!r} ({exc})") from None
-    if dtype not in (np.dtype(np.float32), np.dtype(np.float64)):
-        raise GlinterpError(f"dtype must be numpy.float32 or numpy.float64, got {dtype}")
-    return dtype
 
 
 def _gl_numbers(signature, args, names):

@@ -413,3 +413,64 @@ def test_float32_poses_beyond_its_range_are_refused_not_inf(method, count, inver
     with pytest.raises(GlinterpError, match=r"the pose at t = [0-9.e-]+ has a translation of [0-9.]+e\+39, beyond "
                        r"the float32 range \(3\.4e\+38\): ask for float64, or scale the keys down"):
         interp.getGLInterpolation(50, dtype=np.float32)
+
+
+def _extreme_interpolator(seed):
+    """Keys and settings of any scale the rules allow: 1-7 keys of identical, opposite,
+    tiny or any rotations, translations 1e-250..1e250, key times of scale 1e-90..1e90
+    with gaps up to 1e6 apart, W of condition up to 1e8, tension -5..5, closed, inverse."""
+    rng = np.random.default_rng(seed)
+    method = str(rng.choice(glinterp.METHODS))
+    count = int(rng.integers(1, 8))
+    keys = np.tile(np.eye(4), (count, 1, 1))
+    scale = 10.0 ** rng.uniform(-250, 250) if rng.random() < 0.5 else 1.0
+    for k in range(count):
+        angle = rng.choice([0.0, 180.0, rng.uniform(-1e-9, 1e-9), rng.uniform(-360, 360)])
+        keys[k] = glinterp.translation(*(rng.normal(size=3) * scale)) @ glinterp.rotation(angle, *rng.normal(size=3))
+    options = {}
+    if rng.random() < 0.7:
+        gaps = 10.0 ** rng.uniform(-6, 0, count) if rng.random() < 0.5 else np.ones(count)
+        options["times"] = (np.cumsum(gaps) - gaps[0]) * 10.0 ** rng.uniform(-90, 90)
+    if method in ("natural", "cardinal", "bezier") and rng.random() < 0.5:
+        A = rng.normal(size=(3, 3))
+        options["W"] = A @ A.T + 10.0 ** rng.uniform(-8, 0) * np.eye(3)
+    if method == "cardinal" and rng.random() < 0.5:
+        options["tension"] = float(rng.uniform(-5, 5))
+    if method != "bezier" and rng.random() < 0.3:
+        options["closed"] = True
+        if "times" in options:
+            span = options["times"][-1] - options["times"][0]
+            options["period"] = float(options["times"][-1] + (span if span > 0 else 1.0) * rng.uniform(0.01, 1))
+    options["interpolate_inverse"] = bool(rng.random() < 0.3)
+    return method, keys, options, rng
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2 ** 32 - 1))
+def test_any_input_gives_finite_results_or_a_clear_error(seed):
+    # pyproject.toml makes every warning an error: numpy's overflow warnings fail here.
+    # Only the ProjectionWarning, the library's own, is expected on such keys.
+    method, keys, options, rng = _extreme_interpolator(seed)
+
+    def outcome(call):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ProjectionWarning)
+            try:
+                value = call()
+            except (GlinterpError, TypeError) as error:
+                assert str(error)                # a message, never a bare error
+                return None
+        if isinstance(value, np.ndarray):
+            assert np.isfinite(value).all()
+        return value
+    interp = outcome(lambda: Interpolator(method, keys=keys, **options))
+    if interp is None or outcome(lambda: interp.sample(65)) is None:
+        return
+    t = np.concatenate([rng.uniform(*interp.domain, 200), interp.domain])
+    outcome(lambda: interp(t))
+    for order, workers in ((1, 1), (2, 2)):
+        outcome(lambda: interp(t, order=order, workers=workers))
+    outcome(lambda: interp.getGLInterpolation(33, dtype=np.float32))
+    outcome(lambda: interp.positions(17))
+    cost = outcome(lambda: interp.cost("distance"))
+    assert cost is None or np.isfinite(cost.total)

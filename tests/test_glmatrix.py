@@ -79,8 +79,8 @@ def test_to_gl_is_column_major():
      r"eye \(1.7e\+308, 1.7e\+308, 0.0\) is too large: the view's translation -R eye overflows"),
     (lambda: glinterp.look_at([1.7e308, 0, 0], [-1.7e308, 0, 0], [0, 0, 1]),
      r"center - eye overflows float64"),
-    (lambda: glinterp.to_gl(np.eye(4), np.int32), "dtype must be float32 or float64"),
-    (lambda: glinterp.to_gl(np.eye(4), dtype=np.complex128), "dtype must be float32 or float64"),
+    (lambda: glinterp.to_gl(np.eye(4), np.int32), r"dtype must be numpy.float32 or numpy.float64 \(what OpenGL's"),
+    (lambda: glinterp.to_gl(np.eye(4), dtype=np.complex128), "dtype must be numpy.float32 or numpy.float64"),
     (lambda: glinterp.to_gl(glinterp.translation(1e300, 0, 0), dtype=np.float32),
      r"M has entries beyond the float32 range \(max \|M\| = 1e\+300\)"),
     (lambda: glinterp.from_gl(np.full(16, np.inf)), "array must be finite"),
@@ -104,7 +104,8 @@ def test_bad_input_names_the_argument(call, match):
     (lambda: glinterp.look_at("abc", [0, 0, 0], [0, 1, 0]), "eye must hold real numbers"),
     (lambda: glinterp.look_at([0, 0, 1], [0, None, 0], [0, 1, 0]), "center must be a real number, got NoneType"),
     (lambda: glinterp.look_at([0, 0, 1], [0, 0, 0], [True, False, True]), "up must hold real numbers"),
-    (lambda: glinterp.to_gl(np.eye(4), dtype="banana"), "dtype must be a numpy dtype"),
+    (lambda: glinterp.to_gl(np.eye(4), dtype="banana"), r"dtype must be numpy.float32 or numpy.float64, got "
+                                                       r"'banana' \(not a numpy dtype"),
     (lambda: glinterp.from_gl(["a"] * 16), "array must hold real numbers"),
 ])
 def test_wrong_types_are_type_errors_naming_the_argument(call, match):

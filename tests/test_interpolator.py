@@ -246,6 +246,12 @@ class TestBadInput:
             interp.inputdata(glinterp.translation(9, 9, 9))
         assert interp.sample(3).shape == (3, 4, 4)
 
+    def test_a_method_name_from_a_numpy_array_reads_as_the_plain_name(self):
+        interp = keyed(np.array(["cardinal"])[0], count=2)
+        assert type(interp.method) is str
+        with pytest.raises(GlinterpError, match=r"^method 'cardinal' needs at least 4 keys"):
+            interp.sample(3)
+
     def test_no_keys(self):
         with pytest.raises(GlinterpError, match="needs at least 2 keys.*got 0.*IPushMatrix"):
             Interpolator().sample(5)
