@@ -1399,16 +1399,18 @@ def _frame(frame):
 
 def _curve_rates(curve, t, order, frame, workers=1):
     """Rates of order ``order`` (n, 6) of any curve the Interpolator builds, on ``workers`` threads."""
-    # Each piece checks its own rates, on its own thread; an overflow there is that
-    # check's clear error, not numpy's warning.
     if hasattr(curve, "rates"):
-        def rates(x, out):
-            with np.errstate(over="ignore", invalid="ignore"):
-                return _finite_rates(x, curve.rates(x, order, frame=frame, out=out))
+        def compute(x, out):
+            return curve.rates(x, order, frame=frame, out=out)
     else:
-        def rates(x, out):
-            with np.errstate(over="ignore", invalid="ignore"):
-                return _finite_rates(x, jet_rates(curve.derivatives, x, order, frame, False, out=out))
+        def compute(x, out):
+            return jet_rates(curve.derivatives, x, order, frame, False, out=out)
+
+    def rates(x, out):
+        # Each piece checks its own rates, on its own thread; an overflow there is that
+        # check's clear error, not numpy's warning.
+        with np.errstate(over="ignore", invalid="ignore"):
+            return _finite_rates(x, compute(x, out))
     # The compiled kernels compute each sample alone; the numpy path per chunk of
     # RATE_CHUNK (glinterp/parallel.py: pieces then start on chunk boundaries).
     chunk = None if backend() == "numba" else RATE_CHUNK
