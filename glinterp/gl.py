@@ -49,7 +49,6 @@ import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
 from ._checks import as_gl_dtype, as_scalar
-from .errors import GlinterpError
 from .glmatrix import to_gl
 from .interpolator import Interpolator
 

@@ -982,9 +982,11 @@ class Interpolator:
 
         def unit_derivatives(u, k):
             jet = curve.derivatives(np.clip(start + span * u, *curve.domain), k)
-            jet = [M * span ** j if j else M.copy() for j, M in enumerate(jet)]
-            for M in jet:
-                M[:, :3, 3] *= shrink
+            jet = [M * span ** j if j else M for j, M in enumerate(jet)]
+            if beyond:            # the pose itself is the curve's array: scale a copy
+                jet[0] = jet[0].copy()
+                for M in jet:
+                    M[:, :3, 3] *= shrink
             return jet
         # An overflow on the way is the clear error below, not numpy's warning.
         with np.errstate(over="ignore", invalid="ignore"):
