@@ -718,7 +718,7 @@ def _bezier_rows(breaks, table, binomials, weights, W):
     _unit_parameters(W, breaks)
     _bernstein_rows(W, degree, binomials, weights)
     for r in range(12):
-        _bernstein_sum(W, r * _STRIDE, table, 0, r, degree, weights)
+        _bernstein_sum(_row_view(W, r), table, 0, r, degree, weights)
 
 
 @njit(**_INLINE)
@@ -731,16 +731,28 @@ def _unit_parameters(W, breaks):
 
 
 @njit(**_INLINE)
-def _bernstein_sum(W, row, table, d, e, degree, weights):
-    """``W[row:row + BLOCK] <- sum_i table[d, e, i] weights[i]``, ``i = 0..degree``, one
-    vectorised pass per control point."""
+def _row_view(W, row):
+    """Row ``row`` of the block's work space ``W``, as a view of BLOCK numbers.
+
+    Passes over a row chosen at run time (not a constant of the loop) go through a
+    view: indexed as ``W[row * _STRIDE + j]`` they did not vectorise, and the rate
+    kernels' Bezier jets took 4.5x and natural's order-1 call 1.4x the time (measured;
+    numba wraps negative indices, and the compiler cannot always prove such an index
+    non-negative)."""
+    return W[row * _STRIDE:row * _STRIDE + BLOCK]
+
+
+@njit(**_INLINE)
+def _bernstein_sum(destination, table, d, e, degree, weights):
+    """``destination`` (a row of the block, :func:`_row_view`) ``<- sum_i table[d, e, i]
+    weights[i]``, ``i = 0..degree``, one vectorised pass per control point."""
     c = table[d, e, 0]
     for j in range(BLOCK):
-        W[row + j] = c * weights[0, j]
+        destination[j] = c * weights[0, j]
     for i in range(1, degree + 1):
         c = table[d, e, i]
         for j in range(BLOCK):
-            W[row + j] += c * weights[i, j]
+            destination[j] += c * weights[i, j]
 
 
 @njit(**_OPTIONS)
@@ -939,16 +951,16 @@ def _cubic_jet_rows(count, passes, segments, breaks, table, W, order):
         k = _offsets(W, passes[p], breaks)
         for e in range(12):
             c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-            value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
-            first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
-            second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
+            value = _row_view(W, _B0 + e if e < 9 else _P + e - 9)
+            first = _row_view(W, _B1 + e if e < 9 else _DP + e - 9)
+            second = _row_view(W, _B2 + e if e < 9 else _DP + 3 + e - 9)
             for j in range(BLOCK):
                 keep = (p == 0) | (segments[j] == k)
                 dt = W[_DT * _STRIDE + j]
-                W[value_row + j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, W[value_row + j])
-                W[first_row + j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, W[first_row + j])
+                value[j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, value[j])
+                first[j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, first[j])
                 if order == 2:
-                    W[second_row + j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, W[second_row + j])
+                    second[j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, second[j])
 
 
 @njit(**_INLINE)
@@ -1203,10 +1215,10 @@ def bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse
             _bernstein_rows(W, degrees[d], factors[d], weights)
             for e in range(12):
                 if e < 9:
-                    row = (_B0 + 9 * d + e) * _STRIDE
+                    row = _B0 + 9 * d + e
                 else:
-                    row = (_P + e - 9) * _STRIDE if d == 0 else (_DP + 3 * (d - 1) + e - 9) * _STRIDE
-                _bernstein_sum(W, row, table, d, e, degrees[d], weights)
+                    row = _P + e - 9 if d == 0 else _DP + 3 * (d - 1) + e - 9
+                _bernstein_sum(_row_view(W, row), table, d, e, degrees[d], weights)
         singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
         if singular >= 0:
             return singular
