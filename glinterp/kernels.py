@@ -99,12 +99,16 @@ __all__ = ["BLOCK", "polar_block", "write_poses", "evaluation_order", "polar_bat
 # The numpy path's constants, so that the two backends cannot drift apart.
 _TAU = _polar.TAU
 # The kernels scale step 0 only (Frobenius); glinterp/_polar.py also scales step 1, by
-# det^(-1/3). A cube root does not vectorise, and a scaled pass here costs two unscaled
-# ones (two square roots and two more divisions per matrix), while on the paper's curves
-# dropping the second scaling adds at most one unscaled step: 1.16 against 1.31 ms per
-# 100,000 natural samples (benchmarks/bench.py reports the whole path). Both plans
-# converge to the polar factor (~1e-15), so the backends still agree to 1e-12.
-_SCALED_STEPS = 1
+# det^(-1/3). A cube root does not vectorise, and a Frobenius-scaled pass here costs two
+# unscaled ones (two square roots and two more divisions per matrix), while on the
+# paper's curves dropping the second scaling adds at most one unscaled step: 1.16
+# against 1.31 ms per 100,000 natural samples (benchmarks/bench.py reports the whole
+# path). Determinant scaling with a vectorised cube root (a quadratic guess and two
+# Newton steps, exact enough: any g > 0 keeps the limit) saves that step, 4 against 5
+# in every shuffled block of the paper's natural curve, but costs as much itself:
+# polar_batch took 1.93 against 1.85 ms sorted and 1.97 against 2.01 shuffled (measured,
+# not kept). Both plans converge to the polar factor (~1e-15), so the backends still
+# agree to 1e-12.
 _MAX_STEPS = _polar.MAX_STEPS
 _DET_MIN = _polar.DET_MIN
 _DET_MAX = _polar.DET_MAX
@@ -259,10 +263,9 @@ def _polar_rows(W):
 
     Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``) as in
     :mod:`glinterp._polar` (the same screening, stopping rule and step limit),
-    with Frobenius scaling at both scaled steps: the numpy path scales step 1
-    by ``det^(-1/3)``, but a cube root does not vectorise, and both plans take
-    the same steps on the paper's curves (3.8 per block of the natural curve)
-    and converge to the polar factor to ~1e-15. Each matrix stops after the
+    with Frobenius scaling at step 0 only: the numpy path also scales step 1
+    by ``det^(-1/3)``, which costs more here than the step it saves (see the
+    constants above), and both plans converge to the polar factor to ~1e-15. Each matrix stops after the
     step at which its ``det X - 1 <= TAU``; a stopped matrix takes the step
     ``X <- X`` (a select), so a sample's result does not depend on its
     neighbours: sorted or not, whatever the number of workers, it is the same.
@@ -282,11 +285,7 @@ def _polar_rows(W):
         W[_ACCEPTED * _STRIDE + j] = _pick(good, 1.0, 0.0)
         W[_FROZEN * _STRIDE + j] = _pick(good, 0.0, 1.0)
     for step in range(1, _MAX_STEPS):
-        final = step == _MAX_STEPS - 1
-        if step < _SCALED_STEPS:
-            remaining = _scaled_pass(W, final)
-        else:
-            remaining = _plain_pass(W, final)
+        remaining = _plain_pass(W, step == _MAX_STEPS - 1)
         if remaining == 0:
             return
 
@@ -301,37 +300,6 @@ def _stop_test(W, j, det, final):
     going_on = still & ~(passed | final)
     W[_FROZEN * _STRIDE + j] = _pick(going_on, 0.0, 1.0)
     return still, passed | final, _pick(going_on, 1, 0)
-
-
-@njit(**_INLINE)
-def _rough_frobenius_scale(x, c, det):
-    """:func:`_frobenius_scale` in float32, ~4x cheaper (divisions and square roots
-    dominate a pass). A scaled step ``X <- (a X + b cof(X)) / 2`` keeps the
-    singular vectors for any ``a, b > 0``, so rounding ``g`` and ``1 / (g det)``
-    changes only how fast the singular values approach 1, not the limit. From
-    step 1 on every singular value lies in [1, cond^(1/2)] with cond <= COND_MAX
-    (see the screen), so every term below is within float32's range."""
-    squares = np.float32(_squares(x))
-    cofactor_squares = np.float32(_squares(c))
-    det32 = np.float32(det)
-    g = _sqrt(_sqrt(cofactor_squares * squares) / (squares * det32))
-    return np.float64(g), np.float64(np.float32(1.0) / (g * det32))
-
-
-@njit(**_OPTIONS)
-def _scaled_pass(W, final):
-    """A Frobenius-scaled step of every matrix still iterating (unscaled if it is its
-    last); returns how many go on."""
-    remaining = 0
-    for j in range(BLOCK):
-        x, c, det = _matrix(W, j)
-        still, last, going_on = _stop_test(W, j, det, final)
-        g, h = _rough_frobenius_scale(x, c, det)
-        g = _pick(last, 1.0, g)
-        h = _pick(last, 1.0 / det, h)
-        _set_matrix(W, j, x, c, _pick(still, g, 2.0), _pick(still, h, 0.0))
-        remaining += going_on
-    return remaining
 
 
 @njit(**_OPTIONS)
