@@ -264,11 +264,12 @@ def _polar_rows(W):
     Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``) as in
     :mod:`glinterp._polar` (the same screening, stopping rule and step limit),
     with Frobenius scaling at step 0 only: the numpy path also scales step 1
-    by ``det^(-1/3)``, which costs more here than the step it saves (see the
-    constants above), and both plans converge to the polar factor to ~1e-15. Each matrix stops after the
-    step at which its ``det X - 1 <= TAU``; a stopped matrix takes the step
-    ``X <- X`` (a select), so a sample's result does not depend on its
-    neighbours: sorted or not, whatever the number of workers, it is the same.
+    by ``det^(-1/3)``, which costs here as much as the step it saves (see the
+    constants above); both plans converge to the polar factor to ~1e-15. Each
+    matrix stops after the step at which its ``det X - 1 <= TAU``; a stopped
+    matrix takes the step ``X <- X`` (a select), so a sample's result does not
+    depend on its neighbours: sorted or not, whatever the number of workers, it
+    is the same.
     Every flag is a float and every test a select, so that each pass is one
     branch-free loop along the block; the count of matrices still iterating is
     an integer sum (a float one could not be reordered, and so vectorised).
@@ -705,8 +706,8 @@ def _row_view(W, row):
     Passes over a row chosen at run time (not a constant of the loop) go through a
     view: indexed as ``W[row * _STRIDE + j]`` they did not vectorise, and the rate
     kernels' Bezier jets took 4.5x and natural's order-1 call 1.4x the time (measured;
-    numba wraps negative indices, and the compiler cannot always prove such an index
-    non-negative)."""
+    the likely cause: numba wraps negative indices, and the compiler does not always
+    prove such an index non-negative, while a view's index from ``range(BLOCK)`` is)."""
     return W[row * _STRIDE:row * _STRIDE + BLOCK]
 
 

@@ -877,11 +877,12 @@ def _winding_spline(times, rotations, periodic):
 def _check_winding(counts, times):
     """Refuse a winding start of more than ``_WINDING_MAX_PIECES`` pieces, naming the
     uneven key times that make it spin."""
-    if counts.sum() > _WINDING_MAX_PIECES:
+    pieces = counts.sum()
+    if pieces > _WINDING_MAX_PIECES:
         gaps = np.diff(times)
         raise GlinterpError(
             f"times: too uneven for the minimum-acceleration curve, whose rotation would spin about "
-            f"{counts.sum() * _WINDING_PIECE_ANGLE / (2 * np.pi):.3g} turns between the keys (key gaps "
+            f"{pieces * _WINDING_PIECE_ANGLE / (2 * np.pi):.3g} turns between the keys (key gaps "
             f"from {gaps.min():.3g} to {gaps.max():.3g} of the mean gap): space the keys more evenly, "
             "or use method 'natural' or 'geodesic'")
 
