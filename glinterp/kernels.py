@@ -834,7 +834,10 @@ def evaluation_order(t, kind, segments):
     passes of :func:`_group_block`, and for cubics over up to 16 the gathers,
     cost less than that. A full sort is not needed, and ``np.argsort`` costs
     3x this one. The results do not depend on the order: every sample is
-    computed on its own.
+    computed on its own. The rate kernels (:func:`cubic_rates`,
+    :func:`_block_rates`) take the same order: order-1 rates of 100,000 shuffled
+    samples took 2.4-3.2x the sorted time as they came (natural and geodesic at
+    100 keys, the minimum-acceleration curve of the paper's keys), 1.2-1.3x grouped.
     """
     n = t.size
     fewest = _ORDER_SEGMENTS_CUBIC if kind == CUBIC else _ORDER_SEGMENTS
@@ -1091,18 +1094,18 @@ def _rates_pass(W, order, world, inverse):
 
 
 @njit(**_RATE_OPTIONS)
-def _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected):
+def _project_block_rates(W, start, m, places, order, world, inverse, out1, out2, rejected):
     """From the block's jets (rows ``_B0.._B2``, ``_P``, ``_DP``): the Newton projection,
-    the rates of every sample, and their rows ``start:start + m`` of ``out1``/``out2``
-    and ``rejected``. Returns the index of the first accepted sample on the singular
-    set, or -1."""
+    the rates of every sample, and their rows of ``out1``/``out2`` and ``rejected``
+    (sample ``j`` of the block to row ``_place(places, start + j)``). Returns the index
+    of an accepted sample on the singular set (the first met), or -1."""
     for e in range(9):
         for j in range(BLOCK):
             W[(_X + e) * _STRIDE + j] = W[(_B0 + e) * _STRIDE + j]
     _polar_rows(W)
     _rates_pass(W, order, world, inverse)
     for j in range(m):
-        i = start + j
+        i = _place(places, start + j)
         rejected[i] = W[_ACCEPTED * _STRIDE + j] == 0.0
         if W[_SINGULAR * _STRIDE + j] != 0.0:
             return i
@@ -1135,15 +1138,18 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     Per block: the jets of the 12 entries (vectorised passes), the Newton
     projection of the rotation block, then the recursion of
     :mod:`glinterp.polar_derivatives` for every sample in one branch-free loop.
+    Unsorted ``t`` over many segments is evaluated in :func:`evaluation_order`'s
+    order, as the poses are.
     """
     W = np.empty(_RATE_ROWS * _STRIDE)
     segments, passes = _grouping_space()
+    places = evaluation_order(t, CUBIC, breaks.size - 1)
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, passes, W, hint)
+        count, hint = _block(t, places, start, m, breaks, segments, passes, W, hint)
         _cubic_jet_rows(count, passes, segments, breaks, table, W, order)
-        singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
+        singular = _project_block_rates(W, start, m, places, order, world, inverse, out1, out2, rejected)
         if singular >= 0:
             return singular
     return -1
@@ -1188,7 +1194,8 @@ def bezier_block_rates(t, breaks, table, degrees, factors, order, world, inverse
                 else:
                     row = _P + e - 9 if d == 0 else _DP + 3 * (d - 1) + e - 9
                 _bernstein_sum(_row_view(W, row), table, d, e, degrees[d], weights)
-        singular = _project_block_rates(W, start, m, order, world, inverse, out1, out2, rejected)
+        singular = _project_block_rates(W, start, m, _IDENTITY_ORDER, order, world, inverse, out1, out2,
+                                        rejected)
         if singular >= 0:
             return singular
     return -1
@@ -1286,23 +1293,25 @@ def rotation_vector_block_rates(t, breaks, table, series, s_small, order, world,
     (arguments as ``glinterp.rate_kernels.rotation_vector_rates``; ``table`` the pose
     kernel's (P, 36, 1), ``series`` four tuples): per block, the samples grouped by
     piece (:func:`_group_block`), then branch-free passes (:func:`_by_segment`)."""
-    _block_rates(t, breaks, _rotation_vector_rates_store, (table, series, s_small, order, world, inverse),
-                 order, out1, out2)
+    _block_rates(t, breaks, ROTATION_VECTOR, _rotation_vector_rates_store,
+                 (table, series, s_small, order, world, inverse), order, out1, out2)
 
 
 @njit(**_INLINE)
-def _block_rates(t, breaks, store, data, order, out1, out2):
-    """Rates of a curve whose rates need no projection, block by block: ``store(W, j, k, dt,
-    keep, data)`` writes sample ``j``'s rows ``_OUT`` (see :func:`_by_segment`)."""
+def _block_rates(t, breaks, kind, store, data, order, out1, out2):
+    """Rates of a curve of kernel kind ``kind`` whose rates need no projection, block by
+    block (in :func:`evaluation_order`'s order): ``store(W, j, k, dt, keep, data)``
+    writes sample ``j``'s rows ``_OUT`` (see :func:`_by_segment`)."""
     W = np.empty(_RATE_ROWS * _STRIDE)
     segments, passes = _grouping_space()
+    places = evaluation_order(t, kind, breaks.size - 1)
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        count, hint = _block(t, _IDENTITY_ORDER, start, m, breaks, segments, passes, W, hint)
+        count, hint = _block(t, places, start, m, breaks, segments, passes, W, hint)
         _by_segment(store, count, passes, segments, breaks, W, data)
         for j in range(m):
-            _store_rates_of(W, j, out1, out2, start + j, order)
+            _store_rates_of(W, j, out1, out2, _place(places, start + j), order)
 
 
 @njit(**_INLINE)
@@ -1343,5 +1352,5 @@ def geodesic_block_rates(t, breaks, table, angles, omegas, order, world, inverse
     """Rates of the piecewise geodesic in the block layout (arguments as
     ``glinterp.rate_kernels.geodesic_rates``): per block, the samples grouped by
     segment (:func:`_group_block`), then branch-free passes (:func:`_by_segment`)."""
-    _block_rates(t, breaks, _geodesic_rates_store, (table, breaks, angles, omegas, order, world, inverse),
-                 order, out1, out2)
+    _block_rates(t, breaks, GEODESIC, _geodesic_rates_store,
+                 (table, breaks, angles, omegas, order, world, inverse), order, out1, out2)

@@ -104,10 +104,12 @@ def test_backends_agree_with_many_keys(method):
 @pytest.mark.parametrize("method", glinterp.METHODS)
 @pytest.mark.parametrize("count", [5, 60])
 @pytest.mark.parametrize("option", ["plain", "inverse"])
-def test_unsorted_t_gives_the_sorted_poses_bit_for_bit(backend, method, count, option):
+def test_unsorted_t_gives_the_sorted_poses_and_rates_bit_for_bit(backend, method, count, option):
     # The kernels evaluate unsorted t over many segments in a bucketed order
-    # (kernels.evaluation_order) and over few in place by masked passes; repeats, the
-    # keys' times and both ends included. Every sample is computed on its own.
+    # (kernels.evaluation_order), the poses' and the rates' alike, and over few in place
+    # by masked passes; repeats, the keys' times and both ends included. Every sample is
+    # computed on its own. (The numpy path's rates of up to one chunk of unsorted t come
+    # from runs of samples, so they are only close: tests/test_rate_kernels.py.)
     if method == "min_acceleration" and option == "inverse" or method == "bezier" and count > 5:
         count = min(count, 30)
     interp = random_interpolator(method, count=count, seed=count, **OPTIONS[option])
@@ -115,9 +117,10 @@ def test_unsorted_t_gives_the_sorted_poses_bit_for_bit(backend, method, count, o
     key_times = interp.times[(interp.times >= low) & (interp.times <= high)]
     t = np.concatenate([np.linspace(low, high, 9001), np.full(300, 0.5 * (low + high)), key_times])
     places = np.random.default_rng(count).permutation(t.size)
-    ordered = under(backend, interp, t)
-    assert np.array_equal(under(backend, interp, t[places]), ordered[places])
-    assert np.array_equal(under(backend, interp, t[::-1]), ordered[::-1])
+    for order in (0, 1, 2) if backend == "numba" else (0,):
+        ordered = under(backend, interp, t, order=order)
+        assert np.array_equal(under(backend, interp, t[places], order=order), ordered[places]), order
+        assert np.array_equal(under(backend, interp, t[::-1], order=order), ordered[::-1]), order
 
 
 @may_pass_near_the_singular_set
