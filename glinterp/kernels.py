@@ -139,12 +139,18 @@ _MASKED_SEGMENTS = 4
 # _BUCKET_SAMPLES samples each, so that a block spans a few buckets only.
 _BUCKETS = 4096
 _BUCKET_SAMPLES = 16
-# Curves of at least this many segments evaluate unsorted t in evaluation_order's order:
-# cubics from where each sample's segment needs a search (each sample gathering its own
-# coefficients is cheaper up to there), the curves whose samples cost more (geodesic,
-# minimum acceleration) from where the masked passes end.
+# The pose kernel evaluates unsorted t in evaluation_order's order on curves of at least
+# this many segments: cubics from where each sample's segment needs a search (each sample
+# gathering its own coefficients is cheaper up to there), the curves whose samples cost
+# more (geodesic, minimum acceleration) from where the masked passes end.
 _ORDER_SEGMENTS_CUBIC = _LINEAR_SEARCH_MAX
 _ORDER_SEGMENTS = _MASKED_SEGMENTS + 1
+# The rate kernels group unsorted t over any two segments or more: a rate costs more per
+# sample than a pose, so the masked passes and the gathers cost more, and grouping pays
+# sooner. Order 1 of 100,000 shuffled samples, against as they came: natural 5.1-5.3
+# against 5.2-6.3 ms from 4 to 16 keys, 5.8 against 10.9 at 100; the paper's geodesic
+# (3 segments) 3.5 against 4.9; the paper's minimum-acceleration curve 4.7 against 11.2.
+_RATE_ORDER_SEGMENTS = 2
 
 # The block's work space is one flat array of rows of BLOCK numbers, row r starting at
 # r * _STRIDE: with constant row offsets and loops over all BLOCK columns (a short last
@@ -814,13 +820,13 @@ def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project
 
 
 @njit(**_OPTIONS)
-def evaluation_order(t, kind, segments):
+def evaluation_order(t, kind, segments, fewest=0):
     """The order in which to evaluate ``t`` (n,) on a curve of kind ``kind`` and
     ``segments`` segments: empty (evaluate ``t`` as it comes) if ``t`` is sorted, the
-    curve a Bezier curve or of few segments (``_ORDER_SEGMENTS``,
-    ``_ORDER_SEGMENTS_CUBIC``), else ``places`` (n,) such that ``t[places]`` is
-    grouped into up to ``_BUCKETS`` equal intervals of ``[min t, max t]`` (a
-    counting sort, O(n)).
+    curve a Bezier curve or of fewer than ``fewest`` segments (0: the poses'
+    thresholds, ``_ORDER_SEGMENTS_CUBIC`` for cubics, else ``_ORDER_SEGMENTS``), else
+    ``places`` (n,) such that ``t[places]`` is grouped into up to ``_BUCKETS`` equal
+    intervals of ``[min t, max t]`` (a counting sort, O(n)).
 
     The kernels are fastest on sorted parameters: each block then lies in one
     segment (one vectorised pass with its coefficients as constants) or a few
@@ -835,12 +841,11 @@ def evaluation_order(t, kind, segments):
     cost less than that. A full sort is not needed, and ``np.argsort`` costs
     3x this one. The results do not depend on the order: every sample is
     computed on its own. The rate kernels (:func:`cubic_rates`,
-    :func:`_block_rates`) take the same order: order-1 rates of 100,000 shuffled
-    samples took 2.4-3.2x the sorted time as they came (natural and geodesic at
-    100 keys, the minimum-acceleration curve of the paper's keys), 1.2-1.3x grouped.
+    :func:`_block_rates`) group from ``_RATE_ORDER_SEGMENTS`` on.
     """
     n = t.size
-    fewest = _ORDER_SEGMENTS_CUBIC if kind == CUBIC else _ORDER_SEGMENTS
+    if fewest == 0:
+        fewest = _ORDER_SEGMENTS_CUBIC if kind == CUBIC else _ORDER_SEGMENTS
     if kind == BEZIER or segments < fewest:
         return np.empty(0, dtype=np.int64)
     rising = 0
@@ -1143,7 +1148,7 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     """
     W = np.empty(_RATE_ROWS * _STRIDE)
     segments, passes = _grouping_space()
-    places = evaluation_order(t, CUBIC, breaks.size - 1)
+    places = evaluation_order(t, CUBIC, breaks.size - 1, _RATE_ORDER_SEGMENTS)
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
@@ -1304,7 +1309,7 @@ def _block_rates(t, breaks, kind, store, data, order, out1, out2):
     writes sample ``j``'s rows ``_OUT`` (see :func:`_by_segment`)."""
     W = np.empty(_RATE_ROWS * _STRIDE)
     segments, passes = _grouping_space()
-    places = evaluation_order(t, kind, breaks.size - 1)
+    places = evaluation_order(t, kind, breaks.size - 1, _RATE_ORDER_SEGMENTS)
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
