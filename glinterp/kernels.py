@@ -147,9 +147,10 @@ _ORDER_SEGMENTS_CUBIC = _LINEAR_SEARCH_MAX
 _ORDER_SEGMENTS = _MASKED_SEGMENTS + 1
 # The rate kernels group unsorted t over any two segments or more: a rate costs more per
 # sample than a pose, so the masked passes and the gathers cost more, and grouping pays
-# sooner. Order 1 of 100,000 shuffled samples, against as they came: natural 5.1-5.3
-# against 5.2-6.3 ms from 4 to 16 keys, 5.8 against 10.9 at 100; the paper's geodesic
-# (3 segments) 3.5 against 4.9; the paper's minimum-acceleration curve 4.7 against 11.2.
+# sooner. Order 1 of 100,000 shuffled samples, against as they came: natural 5.0-5.1
+# against 5.2-6.3 ms from 4 to 16 keys, 5.1-5.8 against 10.9 at 100; the paper's
+# geodesic (3 segments) 3.3-3.5 against 4.9; the paper's minimum-acceleration curve
+# 4.5-4.9 against 11.2.
 _RATE_ORDER_SEGMENTS = 2
 
 # The block's work space is one flat array of rows of BLOCK numbers, row r starting at
@@ -1143,8 +1144,8 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     Per block: the jets of the 12 entries (vectorised passes), the Newton
     projection of the rotation block, then the recursion of
     :mod:`glinterp.polar_derivatives` for every sample in one branch-free loop.
-    Unsorted ``t`` over many segments is evaluated in :func:`evaluation_order`'s
-    order, as the poses are.
+    Unsorted ``t`` over two segments or more is evaluated in
+    :func:`evaluation_order`'s order (``_RATE_ORDER_SEGMENTS``).
     """
     W = np.empty(_RATE_ROWS * _STRIDE)
     segments, passes = _grouping_space()
