@@ -674,5 +674,3 @@ def _core_profile(GL, GLError):
     except GLError:
         return False
     return bool(int(np.asarray(mask).ravel()[0]) & GL.GL_CONTEXT_CORE_PROFILE_BIT)
-
-

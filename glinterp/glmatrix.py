@@ -255,8 +255,6 @@ def from_gl(array: ArrayLike) -> Matrix:
     return np.swapaxes(array.reshape(array.shape[:-1] + (4, 4)), -1, -2).copy()
 
 
-
-
 def _coincide(eye, center, forward, distance):
     """Whether ``|center - eye| <= _DEGENERATE * max(|eye|, |center|)``: the view
     direction is then rounding noise. Sizes are compared after scaling by the

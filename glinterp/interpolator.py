@@ -1537,8 +1537,6 @@ def _sample_count(n):
     return n
 
 
-
-
 def _gl_numbers(signature, args, names):
     """Numbers from a GL-style call, with OpenGL's signature in every error."""
     if len(args) != len(names):

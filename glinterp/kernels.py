@@ -948,6 +948,9 @@ def _cubic_jet_store(W, j, k, dt, keep, data):
     ``data = (table, order)``, ``table`` (S, 12, 4): rows 0..8 the rotation block, 9..11
     the translation."""
     table, order = data
+    # Indexed in place, not through _row_view: this runs once per sample, where a view
+    # per row cost more than it saved (order 1 of 100,000 shuffled samples at 100 keys,
+    # evaluated as they came: 29 against 10.5 ms, measured).
     for e in range(12):
         c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
         value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
