@@ -38,6 +38,8 @@ for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import cProfile  # noqa: E402
+import mmap  # noqa: E402
+import multiprocessing  # noqa: E402
 import pstats  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
@@ -126,6 +128,65 @@ def thread_gain(columns, calls=400, rounds=5):
     return serial / (2 * calls) * 1e6, serial / parallel
 
 
+# The curve the forked processes evaluate: set before the pool forks, so each inherits it.
+_FORKED_CURVE = None
+
+
+def _write_share(task):
+    """In a forked process: write samples ``lo:hi`` of ``n`` into the shared output ``path``."""
+    path, n, lo, hi = task
+    descriptor = os.open(path, os.O_RDWR)
+    try:
+        shared = mmap.mmap(descriptor, 0)
+    finally:
+        os.close(descriptor)
+    out = np.frombuffer(shared, dtype=np.float64).reshape(n, 4, 4)
+    _FORKED_CURVE.write(np.linspace(*_FORKED_CURVE.domain, n)[lo:hi], out[lo:hi])
+    del out
+    shared.close()
+
+
+def shared_output(n):
+    """A fresh (n, 4, 4) float64 array in a memfd, and the path other processes open it by."""
+    descriptor = os.memfd_create("glinterp-bench")
+    os.ftruncate(descriptor, n * 128)
+    shared = mmap.mmap(descriptor, n * 128)
+    return np.frombuffer(shared, dtype=np.float64).reshape(n, 4, 4), descriptor
+
+
+def forked_pool(interp):
+    """Two processes forked now (before any thread of this script starts) holding ``interp``'s curve."""
+    global _FORKED_CURVE
+    if not hasattr(os, "memfd_create") or "fork" not in multiprocessing.get_all_start_methods():
+        return None
+    # The built curve, as glinterp's own workers get it (glinterp/parallel.py): the design
+    # measured hands each process its piece of the output, which needs the curve's write.
+    _FORKED_CURVE = interp._build()
+    return multiprocessing.get_context("fork").Pool(2)
+
+
+def processes_sample(pool, n):
+    """``sample(n)`` by the two forked processes, each its half (on chunk boundaries)."""
+    out, descriptor = shared_output(n)
+    path = f"/proc/{os.getpid()}/fd/{descriptor}"
+    chunks = -(-n // CHUNK)
+    bounds = [min(n, CHUNK * (chunks * p // 2)) for p in range(3)]
+    try:
+        pool.map(_write_share, [(path, n, bounds[p], bounds[p + 1]) for p in range(2)])
+    finally:
+        os.close(descriptor)
+    return out
+
+
+def first_touch_ms(n, repeats=7):
+    """(fresh np.empty filled once, fresh memfd output filled once), each (n, 4, 4), in ms."""
+    def shared():
+        out, descriptor = shared_output(n)
+        os.close(descriptor)
+        out.fill(1.0)
+    return best_ms(lambda: np.empty((n, 4, 4)).fill(1.0), repeats), best_ms(shared, repeats)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--rounds", type=int, default=3, help="interleaved rounds (default 3)")
@@ -138,6 +199,7 @@ def main(argv=None):
     print("load average (1, 5, 15 min) at the start: " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
 
     natural = glinterp.paper_interpolator("natural")
+    pool = forked_pool(natural)
     t_sorted = np.linspace(*natural.domain, N)
     t_unsorted = np.random.default_rng(0).permutation(t_sorted)
     error = np.abs(natural.sample(N) - naive_pipeline("natural", natural, N)).max()
@@ -146,6 +208,8 @@ def main(argv=None):
     reference = natural.sample(N_WORKERS)
     if not np.array_equal(natural.sample(N_WORKERS, workers=2), reference):
         raise SystemExit("workers=2 changed the result")
+    if pool is not None and not np.array_equal(processes_sample(pool, N_WORKERS), reference):
+        raise SystemExit("the two processes changed the result")
     del reference
 
     best = {}
@@ -159,6 +223,12 @@ def main(argv=None):
         keep("unsorted", lambda: natural(t_unsorted), 15)
         keep("workers=1", lambda: natural.sample(N_WORKERS), 3)
         keep("workers=2", lambda: natural.sample(N_WORKERS, workers=2), 3)
+        if pool is not None:
+            keep("processes", lambda: processes_sample(pool, N_WORKERS), 3)
+    if pool is not None:
+        pool.close()
+        pool.join()
+        touch = first_touch_ms(N_WORKERS)
     stages = stage_profile(natural, N, 10)
     threads = {columns: thread_gain(columns) for columns in (CHUNK, 4 * CHUNK, 8 * CHUNK)}
     faults = page_faults_ms(N)
@@ -188,6 +258,14 @@ def main(argv=None):
           "(each thread its own arrays, 2 x 400 calls of a 9-row subtract):")
     for columns, (loop_us, gain) in threads.items():
         print(f"   {columns:6} columns, {loop_us:6.1f} us per call: 2-thread speed-up {gain:.2f}x")
+    if pool is None:
+        print("\n5. two processes: not measured (needs Linux: fork and memfd_create)")
+    else:
+        print(f"\n5. sample({N_WORKERS:,}) by two forked processes into one shared output: "
+              f"{best['processes']:.1f} ms, {best['workers=1'] / best['processes']:.2f}x workers=1 "
+              f"(results identical)")
+        print(f"   first touch of a fresh ({N_WORKERS:,}, 4, 4) output: np.empty {touch[0]:.1f} ms, "
+              f"shared memfd {touch[1]:.1f} ms")
     print("\nload average (1, 5, 15 min) at the end: " + ", ".join(f"{x:.2f}" for x in load_at_end))
 
 
