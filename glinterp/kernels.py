@@ -74,8 +74,9 @@ else:
     @intrinsic
     def _fma(typing_context, a, b, c):
         """``a * b + c`` rounded once (LLVM's ``llvm.fma``; it vectorises): for the rate
-        kernels, which are compiled without contraction (see ``_RATE_OPTIONS``), so that
-        every copy of a loop body fuses the same operations."""
+        kernels, which are compiled without contraction (see ``_RATE_OPTIONS``), and the
+        pose kernel's cubic rows (a pass, a run, a sample alone), so that every copy of a
+        loop body fuses the same operations."""
         if not all(isinstance(x, types.Float) for x in (a, b, c)) or not a == b == c:
             return None
 
@@ -133,7 +134,8 @@ _SINGULAR_DET = 1e-13
 # A block whose samples lie in at most this many segments (up to this many apart, when
 # out of order) is evaluated one segment at a time over the whole block (vectorised
 # passes, each sample kept from its own segment's); beyond, each sample gathers its own
-# coefficients.
+# coefficients. A cubic's sorted blocks go by runs instead (_cubic_runs), whatever
+# their number of segments.
 _MASKED_SEGMENTS = 4
 # evaluation_order's buckets: at most _BUCKETS (its counts stay in L1), and about
 # _BUCKET_SAMPLES samples each, so that a block spans a few buckets only.
@@ -152,6 +154,12 @@ _ORDER_SEGMENTS = _MASKED_SEGMENTS + 1
 # geodesic (3 segments) 3.3-3.5 against 4.9; the paper's minimum-acceleration curve
 # 4.5-4.9 against 11.2.
 _RATE_ORDER_SEGMENTS = 2
+# _group_block's count for a cubic's block over several segments in order (sorted t):
+# evaluated by runs of samples in one segment (_cubic_runs). Natural sample(100000) of
+# smooth keys, against masked passes or gathers in the same runs: 2.48-2.51 against
+# 2.55-2.62 ms at 1,000 keys, 3.09-3.12 against 3.20-3.27 at 10,000; as before from 4 to
+# 100 keys, where a block seldom spans two segments.
+_RUNS = -1
 
 # The block's work space is one flat array of rows of BLOCK numbers, row r starting at
 # r * _STRIDE: with constant row offsets and loops over all BLOCK columns (a short last
@@ -473,7 +481,7 @@ def _by_segment(store, count, passes, segments, breaks, W, data):
 
 
 @njit(**_OPTIONS)
-def _group_block(m, breaks, segments, passes, W, hint):
+def _group_block(m, breaks, segments, passes, W, hint, runs=False):
     """The segments of the block's parameters (row ``_T``, :func:`_load_parameters`):
     returns how many passes evaluate the block, one per segment in ``passes``, or 0.
 
@@ -482,11 +490,14 @@ def _group_block(m, breaks, segments, passes, W, hint):
     (up to ``_MASKED_SEGMENTS``): each pass runs over the whole block with its
     segment's coefficients as loop constants, and a sample keeps the values of
     its own segment's (``segments[j]``). None: each sample gathers the
-    coefficients of its ``segments[j]``. Every pass and the gathers are loops
+    coefficients of its ``segments[j]``. ``_RUNS`` (only with ``runs``, for a cubic's
+    poses): the segments do not decrease, and :func:`_cubic_runs` evaluates each
+    run of samples in one segment. Every pass and the gathers are loops
     over all BLOCK samples: then every sample is computed by the same
     vectorised code wherever it lies in the block (a loop over part of the block
     leaves a remainder to scalar code, whose fused multiply-adds need not round
-    as the vector code's do: results then changed with the cut into workers).
+    as the vector code's do: results then changed with the cut into workers), but
+    for the runs, whose fused multiply-adds are explicit.
     """
     last = breaks.size - 2
     k = segment(breaks, W[_T * _STRIDE], hint)
@@ -503,6 +514,8 @@ def _group_block(m, breaks, segments, passes, W, hint):
     rising = 0
     for j in range(1, BLOCK):
         rising += _pick(segments[j] >= segments[j - 1], 1, 0)
+    if rising == BLOCK - 1 and runs:
+        return _RUNS
     if rising == BLOCK - 1:           # sorted: the distinct segments, in order
         count = 0
         for j in range(BLOCK):
@@ -524,11 +537,12 @@ def _group_block(m, breaks, segments, passes, W, hint):
 
 
 @njit(**_INLINE)
-def _block(t, places, start, m, breaks, segments, passes, W, hint):
+def _block(t, places, start, m, breaks, segments, passes, W, hint, runs=False):
     """Load the block of samples ``start:start + m`` (:func:`_load_parameters`) and find its
-    passes (:func:`_group_block`); returns their number and the next block's hint."""
+    passes (:func:`_group_block`, ``runs`` passed on); returns their number and the next
+    block's hint."""
     _load_parameters(t, places, start, m, W)
-    count = _group_block(m, breaks, segments, passes, W, hint)
+    count = _group_block(m, breaks, segments, passes, W, hint, runs)
     return count, passes[count - 1] if count > 0 else segments[m - 1]
 
 
@@ -576,7 +590,10 @@ def _find_segments(m, breaks, segments, W, hint):
 
 @njit(**_INLINE)
 def _cubic_sample(table, k, r, dt):
-    return ((table[k, r, 0] * dt + table[k, r, 1]) * dt + table[k, r, 2]) * dt + table[k, r, 3]
+    """Entry ``r`` of segment ``k`` of a piecewise cubic at ``dt``: Horner's rule, each step
+    one explicit fused multiply-add, so that every path (a pass over the block, a run over
+    part of it, a sample alone) rounds it alike."""
+    return _fma(_fma(_fma(table[k, r, 0], dt, table[k, r, 1]), dt, table[k, r, 2]), dt, table[k, r, 3])
 
 
 @njit(**_OPTIONS)
@@ -585,6 +602,9 @@ def _cubic_rows(count, passes, segments, breaks, table, W):
     passes of :func:`_by_segment`, but each pass one loop per row with the coefficients
     as loop constants (one loop over the 12 rows per sample, selected per row, does not
     vectorise in the masked passes: 1.6x the time of the whole unsorted call, measured)."""
+    if count == _RUNS:
+        _cubic_runs(segments, breaks, table, W)
+        return
     if count == 0:
         _by_segment(_cubic_store, count, passes, segments, breaks, W, (table,))
         return
@@ -594,8 +614,31 @@ def _cubic_rows(count, passes, segments, breaks, table, W):
             c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
             for j in range(BLOCK):
                 dt = W[_DT * _STRIDE + j]
-                value = ((c0 * dt + c1) * dt + c2) * dt + c3
+                value = _fma(_fma(_fma(c0, dt, c1), dt, c2), dt, c3)
                 W[r * _STRIDE + j] = _pick((p == 0) | (segments[j] == k), value, W[r * _STRIDE + j])
+
+
+@njit(**_INLINE)
+def _cubic_runs(segments, breaks, table, W):
+    """A piecewise cubic's 12 rows at a block whose samples' segments do not decrease:
+    each run of samples in one segment a loop per row with its coefficients as loop
+    constants, so that a block over several segments costs one pass, not one per
+    segment (the explicit fused multiply-adds round a run's remainder as its body)."""
+    start = 0
+    while start < BLOCK:
+        k = segments[start]
+        end = start + 1
+        while end < BLOCK and segments[end] == k:
+            end += 1
+        origin = breaks[k]
+        times = _row_view(W, _T)[start:end]
+        for r in range(12):
+            c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
+            row = _row_view(W, r)[start:end]
+            for j in range(end - start):
+                dt = times[j] - origin
+                row[j] = _fma(_fma(_fma(c0, dt, c1), dt, c2), dt, c3)
+        start = end
 
 
 @njit(**_INLINE)
@@ -804,7 +847,7 @@ def write_poses(t, places, kind, breaks, table, extra, out, gl, inverse, project
             _load_parameters(t, places, start, m, W)
             count = 0
         else:
-            count, hint = _block(t, places, start, m, breaks, segments, passes, W, hint)
+            count, hint = _block(t, places, start, m, breaks, segments, passes, W, hint, kind == CUBIC)
         _rows(kind, m, count, passes, segments, breaks, table, extra, weights, W)
         _pad(W, m)
         if project:
