@@ -75,8 +75,8 @@ else:
     def _fma(typing_context, a, b, c):
         """``a * b + c`` rounded once (LLVM's ``llvm.fma``; it vectorises): for the rate
         kernels, which are compiled without contraction (see ``_RATE_OPTIONS``), and the
-        pose kernel's cubic rows (a pass, a run, a sample alone), so that every copy of a
-        loop body fuses the same operations."""
+        cubics' rows and jets (a pass, a run, a sample alone: ``_cubic_value``), so that
+        every copy of a loop body fuses the same operations."""
         if not all(isinstance(x, types.Float) for x in (a, b, c)) or not a == b == c:
             return None
 
@@ -134,7 +134,7 @@ _SINGULAR_DET = 1e-13
 # A block whose samples lie in at most this many segments (up to this many apart, when
 # out of order) is evaluated one segment at a time over the whole block (vectorised
 # passes, each sample kept from its own segment's); beyond, each sample gathers its own
-# coefficients. A cubic's sorted blocks go by runs instead (_cubic_runs), whatever
+# coefficients. A cubic's sorted blocks go by runs instead (_by_runs), whatever
 # their number of segments.
 _MASKED_SEGMENTS = 4
 # evaluation_order's buckets: at most _BUCKETS (its counts stay in L1), and about
@@ -155,10 +155,12 @@ _ORDER_SEGMENTS = _MASKED_SEGMENTS + 1
 # 4.5-4.9 against 11.2.
 _RATE_ORDER_SEGMENTS = 2
 # _group_block's count for a cubic's block over several segments in order (sorted t):
-# evaluated by runs of samples in one segment (_cubic_runs). Natural sample(100000) of
-# smooth keys, against masked passes or gathers in the same runs: 2.48-2.51 against
-# 2.55-2.62 ms at 1,000 keys, 3.09-3.12 against 3.20-3.27 at 10,000; as before from 4 to
-# 100 keys, where a block seldom spans two segments.
+# evaluated by runs of samples in one segment (_by_runs, with _cubic_run for the poses
+# and _cubic_jet_run for the rates). Natural sample(100000) of smooth keys, against masked passes or gathers in the
+# same runs: 2.48-2.51 against 2.55-2.62 ms at 1,000 keys, 3.09-3.12 against 3.20-3.27
+# at 10,000; order 1 3.96-4.06 against 4.22-4.25 and 4.90-5.00 against 5.11-5.25, order
+# 2 4.40-4.56 against 4.84-5.03 and 5.50-5.61 against 5.69-5.93; as before from 4 to 100
+# keys, where a block seldom spans two segments.
 _RUNS = -1
 
 # The block's work space is one flat array of rows of BLOCK numbers, row r starting at
@@ -491,7 +493,7 @@ def _group_block(m, breaks, segments, passes, W, hint, runs=False):
     segment's coefficients as loop constants, and a sample keeps the values of
     its own segment's (``segments[j]``). None: each sample gathers the
     coefficients of its ``segments[j]``. ``_RUNS`` (only with ``runs``, for a cubic's
-    poses): the segments do not decrease, and :func:`_cubic_runs` evaluates each
+    poses): the segments do not decrease, and :func:`_by_runs` evaluates each
     run of samples in one segment. Every pass and the gathers are loops
     over all BLOCK samples: then every sample is computed by the same
     vectorised code wherever it lies in the block (a loop over part of the block
@@ -589,11 +591,28 @@ def _find_segments(m, breaks, segments, W, hint):
 
 
 @njit(**_INLINE)
+def _cubic_value(c0, c1, c2, c3, dt):
+    """``c0 dt^3 + c1 dt^2 + c2 dt + c3`` by Horner's rule, each step one explicit fused
+    multiply-add, so that every path (a pass, a run, a sample alone) rounds it alike."""
+    return _fma(_fma(_fma(c0, dt, c1), dt, c2), dt, c3)
+
+
+@njit(**_INLINE)
+def _cubic_slope(c0, c1, c2, dt):
+    """``d/dt`` of :func:`_cubic_value`: ``3 c0 dt^2 + 2 c1 dt + c2``, fused alike."""
+    return _fma(_fma(3.0 * c0, dt, 2.0 * c1), dt, c2)
+
+
+@njit(**_INLINE)
+def _cubic_curvature(c0, c1, dt):
+    """``d^2/dt^2`` of :func:`_cubic_value`: ``6 c0 dt + 2 c1``, fused alike."""
+    return _fma(6.0 * c0, dt, 2.0 * c1)
+
+
+@njit(**_INLINE)
 def _cubic_sample(table, k, r, dt):
-    """Entry ``r`` of segment ``k`` of a piecewise cubic at ``dt``: Horner's rule, each step
-    one explicit fused multiply-add, so that every path (a pass over the block, a run over
-    part of it, a sample alone) rounds it alike."""
-    return _fma(_fma(_fma(table[k, r, 0], dt, table[k, r, 1]), dt, table[k, r, 2]), dt, table[k, r, 3])
+    """Entry ``r`` of segment ``k`` of a piecewise cubic at ``dt`` (:func:`_cubic_value`)."""
+    return _cubic_value(table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3], dt)
 
 
 @njit(**_OPTIONS)
@@ -603,7 +622,7 @@ def _cubic_rows(count, passes, segments, breaks, table, W):
     as loop constants (one loop over the 12 rows per sample, selected per row, does not
     vectorise in the masked passes: 1.6x the time of the whole unsorted call, measured)."""
     if count == _RUNS:
-        _cubic_runs(segments, breaks, table, W)
+        _by_runs(_cubic_run, segments, breaks, W, (table,))
         return
     if count == 0:
         _by_segment(_cubic_store, count, passes, segments, breaks, W, (table,))
@@ -614,31 +633,38 @@ def _cubic_rows(count, passes, segments, breaks, table, W):
             c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
             for j in range(BLOCK):
                 dt = W[_DT * _STRIDE + j]
-                value = _fma(_fma(_fma(c0, dt, c1), dt, c2), dt, c3)
+                value = _cubic_value(c0, c1, c2, c3, dt)
                 W[r * _STRIDE + j] = _pick((p == 0) | (segments[j] == k), value, W[r * _STRIDE + j])
 
 
 @njit(**_INLINE)
-def _cubic_runs(segments, breaks, table, W):
-    """A piecewise cubic's 12 rows at a block whose samples' segments do not decrease:
-    each run of samples in one segment a loop per row with its coefficients as loop
-    constants, so that a block over several segments costs one pass, not one per
-    segment (the explicit fused multiply-adds round a run's remainder as its body)."""
+def _by_runs(evaluate, segments, breaks, W, data):
+    """``evaluate(W, k, start, end, origin, data)`` for each run ``start:end`` of the
+    block's samples in one segment ``k`` (``origin = breaks[k]``): for a block whose
+    samples' segments do not decrease, one pass with each run's coefficients as loop
+    constants, not one pass per segment (the cubics' explicit fused multiply-adds
+    round a run's scalar remainder as its vector body)."""
     start = 0
     while start < BLOCK:
         k = segments[start]
         end = start + 1
         while end < BLOCK and segments[end] == k:
             end += 1
-        origin = breaks[k]
-        times = _row_view(W, _T)[start:end]
-        for r in range(12):
-            c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
-            row = _row_view(W, r)[start:end]
-            for j in range(end - start):
-                dt = times[j] - origin
-                row[j] = _fma(_fma(_fma(c0, dt, c1), dt, c2), dt, c3)
+        evaluate(W, k, start, end, breaks[k], data)
         start = end
+
+
+@njit(**_INLINE)
+def _cubic_run(W, k, start, end, origin, data):
+    """A piecewise cubic's 12 rows at the samples ``start:end`` of segment ``k``
+    (:func:`_by_runs`); ``data = (table,)``."""
+    table, = data
+    times = _row_view(W, _T)[start:end]
+    for r in range(12):
+        c0, c1, c2, c3 = table[k, r, 0], table[k, r, 1], table[k, r, 2], table[k, r, 3]
+        row = _row_view(W, r)[start:end]
+        for j in range(end - start):
+            row[j] = _cubic_value(c0, c1, c2, c3, times[j] - origin)
 
 
 @njit(**_INLINE)
@@ -965,6 +991,9 @@ def _cubic_jet_rows(count, passes, segments, breaks, table, W, order):
     in the passes of :func:`_by_segment`, but each pass one loop per entry with the
     coefficients as loop constants, as :func:`_cubic_rows` does (one loop over the 12
     entries per sample took 1.2x the whole order-1 call, measured)."""
+    if count == _RUNS:
+        _by_runs(_cubic_jet_run, segments, breaks, W, (table, order))
+        return
     if count == 0:
         _by_segment(_cubic_jet_store, count, passes, segments, breaks, W, (table, order))
         return
@@ -978,10 +1007,29 @@ def _cubic_jet_rows(count, passes, segments, breaks, table, W, order):
             for j in range(BLOCK):
                 keep = (p == 0) | (segments[j] == k)
                 dt = W[_DT * _STRIDE + j]
-                value[j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, value[j])
-                first[j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, first[j])
+                value[j] = _pick(keep, _cubic_value(c0, c1, c2, c3, dt), value[j])
+                first[j] = _pick(keep, _cubic_slope(c0, c1, c2, dt), first[j])
                 if order == 2:
-                    second[j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, second[j])
+                    second[j] = _pick(keep, _cubic_curvature(c0, c1, dt), second[j])
+
+
+@njit(**_INLINE)
+def _cubic_jet_run(W, k, start, end, origin, data):
+    """The jet rows of a piecewise cubic at the samples ``start:end`` of segment ``k``
+    (:func:`_by_runs`); ``data = (table, order)``."""
+    table, order = data
+    times = _row_view(W, _T)[start:end]
+    for e in range(12):
+        c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
+        value = _row_view(W, _B0 + e if e < 9 else _P + e - 9)[start:end]
+        first = _row_view(W, _B1 + e if e < 9 else _DP + e - 9)[start:end]
+        second = _row_view(W, _B2 + e if e < 9 else _DP + 3 + e - 9)[start:end]
+        for j in range(end - start):
+            dt = times[j] - origin
+            value[j] = _cubic_value(c0, c1, c2, c3, dt)
+            first[j] = _cubic_slope(c0, c1, c2, dt)
+            if order == 2:
+                second[j] = _cubic_curvature(c0, c1, dt)
 
 
 @njit(**_INLINE)
@@ -999,10 +1047,10 @@ def _cubic_jet_store(W, j, k, dt, keep, data):
         value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
         first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
         second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
-        W[value_row + j] = _pick(keep, ((c0 * dt + c1) * dt + c2) * dt + c3, W[value_row + j])
-        W[first_row + j] = _pick(keep, (3.0 * c0 * dt + 2.0 * c1) * dt + c2, W[first_row + j])
+        W[value_row + j] = _pick(keep, _cubic_value(c0, c1, c2, c3, dt), W[value_row + j])
+        W[first_row + j] = _pick(keep, _cubic_slope(c0, c1, c2, dt), W[first_row + j])
         if order == 2:
-            W[second_row + j] = _pick(keep, 6.0 * c0 * dt + 2.0 * c1, W[second_row + j])
+            W[second_row + j] = _pick(keep, _cubic_curvature(c0, c1, dt), W[second_row + j])
 
 
 @njit(**_INLINE)
@@ -1187,7 +1235,8 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     the sample (the caller recomputes it). Returns the index of the first
     sample on the singular set of the projection (no derivative), or -1.
 
-    Per block: the jets of the 12 entries (vectorised passes), the Newton
+    Per block: the jets of the 12 entries (vectorised passes; by runs where the
+    block's segments do not decrease, :func:`_by_runs`), the Newton
     projection of the rotation block, then the recursion of
     :mod:`glinterp.polar_derivatives` for every sample in one branch-free loop.
     Unsorted ``t`` over two segments or more is evaluated in
@@ -1199,7 +1248,7 @@ def cubic_rates(t, breaks, table, order, world, inverse, out1, out2, rejected):
     hint = 0
     for start in range(0, t.size, BLOCK):
         m = min(BLOCK, t.size - start)
-        count, hint = _block(t, places, start, m, breaks, segments, passes, W, hint)
+        count, hint = _block(t, places, start, m, breaks, segments, passes, W, hint, True)
         _cubic_jet_rows(count, passes, segments, breaks, table, W, order)
         singular = _project_block_rates(W, start, m, places, order, world, inverse, out1, out2, rejected)
         if singular >= 0:
