@@ -156,11 +156,11 @@ _ORDER_SEGMENTS = _MASKED_SEGMENTS + 1
 _RATE_ORDER_SEGMENTS = 2
 # _group_block's count for a cubic's block over several segments in order (sorted t):
 # evaluated by runs of samples in one segment (_by_runs, with _cubic_run for the poses
-# and _cubic_jet_run for the rates). Natural sample(100000) of smooth keys, against masked passes or gathers in the
-# same runs: 2.48-2.51 against 2.55-2.62 ms at 1,000 keys, 3.09-3.12 against 3.20-3.27
-# at 10,000; order 1 3.96-4.06 against 4.22-4.25 and 4.90-5.00 against 5.11-5.25, order
-# 2 4.40-4.56 against 4.84-5.03 and 5.50-5.61 against 5.69-5.93; as before from 4 to 100
-# keys, where a block seldom spans two segments.
+# and _cubic_jet_run for the rates). Natural sample(100000) of smooth keys, against
+# masked passes or gathers in the same runs: 2.48-2.51 against 2.55-2.62 ms at 1,000
+# keys, 3.09-3.12 against 3.20-3.27 at 10,000; order 1 3.96-4.06 against 4.22-4.25 and
+# 4.90-5.00 against 5.11-5.25, order 2 4.40-4.56 against 4.84-5.03 and 5.50-5.61 against
+# 5.69-5.93; as before from 4 to 100 keys, where a block seldom spans two segments.
 _RUNS = -1
 
 # The block's work space is one flat array of rows of BLOCK numbers, row r starting at
@@ -493,7 +493,7 @@ def _group_block(m, breaks, segments, passes, W, hint, runs=False):
     segment's coefficients as loop constants, and a sample keeps the values of
     its own segment's (``segments[j]``). None: each sample gathers the
     coefficients of its ``segments[j]``. ``_RUNS`` (only with ``runs``, for a cubic's
-    poses): the segments do not decrease, and :func:`_by_runs` evaluates each
+    poses and rates): the segments do not decrease, and :func:`_by_runs` evaluates each
     run of samples in one segment. Every pass and the gathers are loops
     over all BLOCK samples: then every sample is computed by the same
     vectorised code wherever it lies in the block (a loop over part of the block
