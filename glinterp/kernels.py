@@ -516,9 +516,9 @@ def _group_block(m, breaks, segments, passes, W, hint, runs=False):
     rising = 0
     for j in range(1, BLOCK):
         rising += _pick(segments[j] >= segments[j - 1], 1, 0)
-    if rising == BLOCK - 1 and runs:
-        return _RUNS
-    if rising == BLOCK - 1:           # sorted: the distinct segments, in order
+    if rising == BLOCK - 1:           # sorted: by runs, or the distinct segments in order
+        if runs:
+            return _RUNS
         count = 0
         for j in range(BLOCK):
             if j == 0 or segments[j] != segments[j - 1]:
@@ -1001,9 +1001,8 @@ def _cubic_jet_rows(count, passes, segments, breaks, table, W, order):
         k = _offsets(W, passes[p], breaks)
         for e in range(12):
             c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-            value = _row_view(W, _B0 + e if e < 9 else _P + e - 9)
-            first = _row_view(W, _B1 + e if e < 9 else _DP + e - 9)
-            second = _row_view(W, _B2 + e if e < 9 else _DP + 3 + e - 9)
+            value_row, first_row, second_row = _jet_row_numbers(e)
+            value, first, second = _row_view(W, value_row), _row_view(W, first_row), _row_view(W, second_row)
             for j in range(BLOCK):
                 keep = (p == 0) | (segments[j] == k)
                 dt = W[_DT * _STRIDE + j]
@@ -1014,6 +1013,16 @@ def _cubic_jet_rows(count, passes, segments, breaks, table, W, order):
 
 
 @njit(**_INLINE)
+def _jet_row_numbers(e):
+    """The rows of entry ``e``'s value, first and second derivative in the rates' work
+    space: entries 0..8 (the rotation block) in ``_B0``, ``_B1``, ``_B2``, entries
+    9..11 (the translation) in ``_P``, ``_DP``, ``_DP + 3``."""
+    if e < 9:
+        return _B0 + e, _B1 + e, _B2 + e
+    return _P + e - 9, _DP + e - 9, _DP + 3 + e - 9
+
+
+@njit(**_INLINE)
 def _cubic_jet_run(W, k, start, end, origin, data):
     """The jet rows of a piecewise cubic at the samples ``start:end`` of segment ``k``
     (:func:`_by_runs`); ``data = (table, order)``."""
@@ -1021,9 +1030,10 @@ def _cubic_jet_run(W, k, start, end, origin, data):
     times = _row_view(W, _T)[start:end]
     for e in range(12):
         c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-        value = _row_view(W, _B0 + e if e < 9 else _P + e - 9)[start:end]
-        first = _row_view(W, _B1 + e if e < 9 else _DP + e - 9)[start:end]
-        second = _row_view(W, _B2 + e if e < 9 else _DP + 3 + e - 9)[start:end]
+        value_row, first_row, second_row = _jet_row_numbers(e)
+        value = _row_view(W, value_row)[start:end]
+        first = _row_view(W, first_row)[start:end]
+        second = _row_view(W, second_row)[start:end]
         for j in range(end - start):
             dt = times[j] - origin
             value[j] = _cubic_value(c0, c1, c2, c3, dt)
@@ -1044,13 +1054,12 @@ def _cubic_jet_store(W, j, k, dt, keep, data):
     # evaluated as they came: 29 against 10.5 ms, measured).
     for e in range(12):
         c0, c1, c2, c3 = table[k, e, 0], table[k, e, 1], table[k, e, 2], table[k, e, 3]
-        value_row = (_B0 + e) * _STRIDE if e < 9 else (_P + e - 9) * _STRIDE
-        first_row = (_B1 + e) * _STRIDE if e < 9 else (_DP + e - 9) * _STRIDE
-        second_row = (_B2 + e) * _STRIDE if e < 9 else (_DP + 3 + e - 9) * _STRIDE
-        W[value_row + j] = _pick(keep, _cubic_value(c0, c1, c2, c3, dt), W[value_row + j])
-        W[first_row + j] = _pick(keep, _cubic_slope(c0, c1, c2, dt), W[first_row + j])
+        value_row, first_row, second_row = _jet_row_numbers(e)
+        value, first, second = value_row * _STRIDE + j, first_row * _STRIDE + j, second_row * _STRIDE + j
+        W[value] = _pick(keep, _cubic_value(c0, c1, c2, c3, dt), W[value])
+        W[first] = _pick(keep, _cubic_slope(c0, c1, c2, dt), W[first])
         if order == 2:
-            W[second_row + j] = _pick(keep, _cubic_curvature(c0, c1, dt), W[second_row + j])
+            W[second] = _pick(keep, _cubic_curvature(c0, c1, dt), W[second])
 
 
 @njit(**_INLINE)
