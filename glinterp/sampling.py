@@ -19,6 +19,7 @@ The same chunk driver projects plain batches of matrices for
 one set of acceptance rules, and the SVD for every matrix it hands back.
 """
 
+import threading
 from collections.abc import Callable
 
 import numpy as np
@@ -408,24 +409,21 @@ class PoseWriter:
             if inverse:
                 _invert_translation(V, scale)
             check_translations(V[_TRANSLATION:_TRANSLATION + 3], t[start:stop], flat.dtype)
-            chunk_out = flat[start:stop] if order is None else chunk_buffer[:stop - start]
+            m = stop - start
+            # The 16 entries as contiguous rows, then one transposed copy: 146 against
+            # 218 us per chunk of 8,192 poses for 16 strided column writes (measured).
             for row, column in rotation_columns:
-                np.multiply(V[row], scale, out=chunk_out[:, column])
+                np.multiply(V[row], scale, out=pose_rows[column, :m])
             for row, column in translation_columns:
-                chunk_out[:, column] = V[row]
+                pose_rows[column, :m] = V[row]
             if order is None:
-                for column, value in constant_columns:
-                    if value or not zeroed:
-                        chunk_out[:, column] = value
+                np.copyto(flat[start:stop], pose_rows[:, :m].T)
             else:
-                scatter_rows(flat, order[start:stop], chunk_out)
+                np.copyto(chunk_buffer[:m], pose_rows[:, :m].T)
+                scatter_rows(flat, order[start:stop], chunk_buffer[:m])
 
-        chunk_buffer = None
-        if order is not None:
-            # The constant entries of the reused buffer are written once, not per chunk.
-            chunk_buffer = np.empty((min(n, CHUNK), 16), dtype=flat.dtype)
-            for column, value in constant_columns:
-                chunk_buffer[:, column] = value
+        pose_rows = _pose_rows(flat.dtype, constant_columns)
+        chunk_buffer = None if order is None else np.empty((min(n, CHUNK), 16), dtype=flat.dtype)
         bad = _chunks(n, fill, emit, project=self._exact is not None)
         return bad if order is None else order[bad]
 
@@ -587,6 +585,25 @@ def _invert_translation(V, scale):
     q += R[1] * p[1]
     q += R[2] * p[2]
     np.multiply(q, -scale, out=p)
+
+
+def _pose_rows(dtype, constant_columns):
+    """This thread's ``(16, CHUNK)`` buffer of ``dtype`` for one chunk's poses, entry by
+    entry, with the constant entries filled in (reused: fresh, its page faults would
+    cost ~0.1 ms a call)."""
+    buffers = getattr(_POSE_ROWS, "buffers", None)
+    if buffers is None:
+        buffers = _POSE_ROWS.buffers = {}
+    key = np.dtype(dtype)
+    if key not in buffers:
+        buffers[key] = np.empty((16, CHUNK), dtype=key)
+    rows = buffers[key]
+    for column, value in constant_columns:
+        rows[column] = value
+    return rows
+
+
+_POSE_ROWS = threading.local()
 
 
 def _placement(gl, inverse):
