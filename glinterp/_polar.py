@@ -19,15 +19,26 @@ indices mod 3), with no per-matrix Python work and no ``(m, 3, 3)`` matmul
 temporaries; ``X^{-T} = cof / det``. Refreshing the padding is one contiguous
 copy of two rows.
 
-Scaling: step 0 uses Frobenius scaling ``g = (||X^-1||_F / ||X||_F)^(1/2)``
-(Higham 1986; ``||X||_F`` comes free from the screening below, ``||X^-1||_F =
-||cof||_F / det`` costs one more pass), step 1 determinant scaling
-``g = det(X)^(-1/3)`` (Byers & Xu 2008), later steps none (``g = 1``), where
-scaling no longer helps. Simulated on the singular values of the paper's
-ambient curves (natural, cardinal: 0.68 .. 1.01; Bezier: 0.125 .. 1): scaling
-only step 0 needs 5 (Bezier 7) cofactor evaluations to pass the stopping test
-below, determinant scaling on steps 0 and 1 needs 4 (6), this plan 4 (5);
-scaling a third step gains nothing.
+Scaling: step 0 uses the scaling that is optimal for a Newton step, ``g =
+(s_1 s_3)^(-1/2) = (s_2 / det)^(1/2)`` (it maps ``s_1`` and ``s_3`` to one
+value; Kenney & Laub 1992, Higham 2008 sec. 8.6), with ``s_2^2`` estimated
+from three invariants that the screening and the cofactors give
+(:func:`first_scale`); step 1 uses determinant scaling ``g = det(X)^(-1/3)``
+(Byers & Xu 2008); later steps none (``g = 1``), where scaling no longer
+helps. The estimate is exact when two singular values coincide, which every
+sample of a curve whose rotations all turn about one axis satisfies (a
+weighted sum, weights summing to one, of ``R_0 R_n(theta_k)`` has singular
+values ``1, r, r``; the paper's curves among them): step 0 then maps all three
+singular values to one, step 1 lands on the rotation, and the stopping test
+below passes at once. Cofactor evaluations per chunk (the most any matrix of
+it needs), simulated on the singular values and counted on this code: the
+paper's natural, cardinal and Bezier curves 3, against 4, 4 and 5 with the
+Frobenius scaling ``g = (||X^-1||_F / ||X||_F)^(1/2)`` (Higham 1986) at step 0;
+``bench.py``'s smooth curves of 4 to 1,000 keys 4 or 5, as with Frobenius
+scaling (the mean per block of 128 falls from 3.8-4.0 to 3.5-4.0); random
+matrices of condition up to 10 and 1,000: 6 and 8, as with Frobenius scaling.
+The compiled kernel (:mod:`glinterp.kernels`) goes one step further on the same
+estimate.
 
 Stopping criterion (free, and rigorous in exact arithmetic): after any Newton
 step every singular value is ``>= 1`` (``(x + 1/x) / 2 >= 1``), so with
@@ -46,7 +57,8 @@ reported as not converged.
 
 Excluded up front, and left to the caller's exact SVD path: ``det M <= 0``
 (the closest rotation is then not the polar factor: it needs the determinant
-fix), ``det M`` outside [1e-150, 1e150] (scales beyond ~1e+-50), and
+fix), ``det M`` outside [1e-150, 1e150] or ``||M||_F^2`` outside [1e-95, 1e100]
+(scales beyond ~1e-47 and 1e50), and
 ill-conditioned ``M``: accepted only if ``||M||_F^3 / det M <= COND_MAX``,
 which bounds ``cond_2(M) = s_1 / s_3 <= ||M||_F s_1 s_2 / det M <=
 ||M||_F^3 / det M``. This screen matters twice: the determinant that the
@@ -68,8 +80,9 @@ import threading
 
 import numpy as np
 
-__all__ = ["rotation_factor_soa", "rotation_factor_scaled", "scratch", "aligned_empty", "CHUNK", "TAU",
-           "SCALED_STEPS", "MAX_STEPS", "DET_MIN", "DET_MAX", "COND_MAX"]
+__all__ = ["rotation_factor_soa", "rotation_factor_scaled", "first_scale", "scratch", "aligned_empty", "CHUNK", "TAU",
+           "SCALED_STEPS", "MAX_STEPS", "DET_MIN", "DET_MAX", "SQUARES_MIN", "SQUARES_MAX", "COND_MAX",
+           "ISOTROPIC"]
 
 #: Matrices per chunk: the working set (~2.4 MB with the curve rows) stays in
 #: L2/L3, and numpy's per-call overhead is small next to the work per call.
@@ -83,7 +96,13 @@ MAX_STEPS = 8
 # matrices of scale beyond ~1e+-50 go to the SVD.
 DET_MIN = 1e-150
 DET_MAX = 1e150
+# ||M||_F^2 must lie inside these too, so that first_scale's invariants (up to
+# ||M||_F^6) neither overflow nor fall to subnormal numbers.
+SQUARES_MIN = 1e-95
+SQUARES_MAX = 1e100
 COND_MAX = 1e6
+# The regularization of first_scale's estimate (relative to ||X||_F^4).
+ISOTROPIC = 1e-12
 
 
 _SCRATCH = threading.local()
@@ -186,7 +205,7 @@ def rotation_factor_scaled(E, work=None):
         _neutralize(E, cof, det, ~ok)
         squares[~ok] = 3.0
     # Step 0, Frobenius-scaled: g = (||X^-1||_F / ||X||_F)^(1/2), ||X^-1||_F = ||cof||_F / det.
-    scale = _step(Y, cof, det, np.sqrt(np.sqrt(_sum_of_squares(cof, tmp) / squares) / det))
+    scale = _step(Y, cof, det, first_scale(squares, _sum_of_squares(cof, tmp), det))
     # Per matrix: after the step at which it passes the test, a matrix stops
     # (its later steps are no-ops), so its result depends on it alone, not on
     # the other matrices of the chunk (as in the compiled kernel).
@@ -211,6 +230,64 @@ def rotation_factor_scaled(E, work=None):
         if stopped.all():
             break
     return ok & stopped, scale
+
+
+def first_scale(squares, cof_squares, det):
+    """Step 0's scaling ``g = (s_2 / det)^(1/2)``, ``s_2`` estimated from three invariants, shape (m,).
+
+    Parameters
+    ----------
+    squares, cof_squares, det : ndarray, shape (m,)
+        ``p1 = ||X||_F^2``, ``p2 = ||cof X||_F^2`` and ``det X > 0``: the squared
+        singular values ``l_i = s_i^2`` of ``X`` have the elementary symmetric
+        functions ``p1``, ``p2`` and ``p3 = det^2``; within the screening's
+        bounds (``SQUARES_MIN < p1 < SQUARES_MAX``, ``DET_MIN < det < DET_MAX``).
+        ``squares`` is overwritten.
+
+    Returns
+    -------
+    g : ndarray, shape (m,)
+        ``(l^(1/2) / det)^(1/2)`` with ``l = (N + d p1 / 3) / (D + d)``, ``N = p1 p2 - 9
+        p3``, ``D = 2 (p1^2 - 3 p2)`` and ``d = ISOTROPIC p1^2``: the optimal scaling
+        ``(s_1 s_3)^(-1/2) = (s_2 / det)^(1/2)`` with ``l`` for ``s_2^2``.
+
+    Notes
+    -----
+    ``N = l_1 (l_2 - l_3)^2 + l_2 (l_1 - l_3)^2 + l_3 (l_1 - l_2)^2`` and ``D =
+    (l_2 - l_3)^2 + (l_1 - l_3)^2 + (l_1 - l_2)^2`` (expand both), so ``N / D`` is a
+    mean of the three ``l_i`` weighted by the squared gaps of the other two, the
+    middle one weighted most, and equals ``l_2`` when two of them coincide. ``d``
+    only matters for a nearly isotropic ``X``, whose ``N`` and ``D`` are rounding
+    noise (~1e-15 ``p1^3`` and ~1e-14 ``p1^2``, against ``d p1 / 3 = 3e-13 p1^3`` and
+    ``d = 1e-12 p1^2``): it holds ``l`` within ~1% of ``p1 / 3 > 0`` there, and moves
+    it by a relative ~1e-12 elsewhere. Every ``l`` lies in ``[l_3,
+    l_1]``, so ``g`` lies between ``(s_1 s_2)^(-1/2)`` and ``(s_2 s_3)^(-1/2)``; and
+    any ``g > 0`` keeps the limit (the polar factor of ``g X`` is that of ``X``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = np.array([[1.0, 0.5, 0.5], [1.0, 1.0, 0.5]])    # double singular values
+    >>> l = s**2
+    >>> p2 = l[:, 0] * l[:, 1] + l[:, 1] * l[:, 2] + l[:, 0] * l[:, 2]
+    >>> g = first_scale(l.sum(1), p2, s.prod(1))
+    >>> bool(np.allclose(g, 1 / np.sqrt(s[:, 0] * s[:, 2]), rtol=1e-11))
+    True
+    """
+    # In place where it can: a ufunc call on a CHUNK-long row costs 2-9 us here.
+    # The screening's bounds on p1 and det keep every term a normal float.
+    p1 = squares
+    p1_squared = p1 * p1
+    numerator = p1_squared * (ISOTROPIC / 3.0)
+    numerator += cof_squares
+    numerator *= p1
+    numerator -= 9.0 * (det * det)                      # N + d p1 / 3
+    denominator = np.multiply(p1_squared, 2.0 + ISOTROPIC, out=p1_squared)
+    denominator -= 6.0 * cof_squares                    # D + d
+    middle = np.divide(numerator, denominator, out=numerator)      # l
+    np.sqrt(middle, out=middle)
+    middle /= det
+    return np.sqrt(middle, out=middle)
 
 
 def _step(Y, cof, det, effective, stopped=None):
@@ -252,8 +329,9 @@ def _screen(E, cof, tmp):
     with np.errstate(over="ignore", invalid="ignore"):
         det = _cofactors_and_det(E, cof, tmp)
         squares = _sum_of_squares(E[:3], tmp)
-        frobenius_cubed = squares * np.sqrt(squares)
-        ok = (det > DET_MIN) & (det < DET_MAX) & (frobenius_cubed <= COND_MAX * det)
+        # ||M||_F^3 <= COND_MAX det, squared: no square root.
+        ok = ((det > DET_MIN) & (det < DET_MAX) & (squares > SQUARES_MIN) & (squares < SQUARES_MAX)
+              & (squares * squares * squares <= COND_MAX * COND_MAX * (det * det)))
     return ok, det, squares
 
 

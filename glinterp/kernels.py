@@ -91,7 +91,7 @@ from . import _polar
 from .sampling import KERNEL_BEZIER as BEZIER, KERNEL_CUBIC as CUBIC, KERNEL_GEODESIC as GEODESIC
 from .sampling import KERNEL_ROTATION_VECTOR as ROTATION_VECTOR
 
-__all__ = ["BLOCK", "polar_block", "write_poses", "evaluation_order", "polar_batch", "cubic_rates", "bezier_block_rates",
+__all__ = ["BLOCK", "first_step", "polar_block", "write_poses", "evaluation_order", "polar_batch", "cubic_rates", "bezier_block_rates",
            "geodesic_block_rates", "rotation_vector_block_rates", "segment",
            "sine_of", "exp_terms", "bernstein_log_weights",
            "projection_rates",
@@ -99,21 +99,27 @@ __all__ = ["BLOCK", "polar_block", "write_poses", "evaluation_order", "polar_bat
 
 # The numpy path's constants, so that the two backends cannot drift apart.
 _TAU = _polar.TAU
-# The kernels scale step 0 only (Frobenius); glinterp/_polar.py also scales step 1, by
-# det^(-1/3). A cube root does not vectorise, and a Frobenius-scaled pass here costs two
-# unscaled ones (two square roots and two more divisions per matrix), while on the
-# paper's curves dropping the second scaling adds at most one unscaled step: 1.16
-# against 1.31 ms per 100,000 natural samples (benchmarks/bench.py reports the whole
-# path). Determinant scaling with a vectorised cube root (a quadratic guess and two
-# Newton steps, exact enough: any g > 0 keeps the limit) saves that step, 4 against 5
-# in every shuffled block of the paper's natural curve, but costs as much itself:
-# polar_batch took 1.93 against 1.85 ms sorted and 1.97 against 2.01 shuffled (measured,
-# not kept). Both plans converge to the polar factor (~1e-15), so the backends still
-# agree to 1e-12.
+# Scaling (glinterp/_polar.py, module docstring): step 0 here takes the same scaling g
+# (first_scale) and divides its result by y, the value that s_1 and s_3 then map to, so
+# that a matrix with a double singular value lands on its rotation at step 0; step 1 is
+# unscaled and untested (singular values may then lie below 1, where det X - 1 bounds
+# nothing), later steps unscaled with the determinant test. glinterp/_polar.py scales
+# step 1 by det^(-1/3) instead, which costs a cube root here (as a quadratic guess and
+# two Newton steps, polar_batch took 1.93 against 1.85 ms sorted, measured with the
+# Frobenius scaling of the previous kernels, not kept). Passes per block of 128 on
+# the paper's natural curve: 3, against 4.1 sorted and 5 shuffled with Frobenius
+# scaling at step 0 only; on bench.py's smooth curves 3.5-4 against 3.8-4 (simulated
+# on the singular values; polar_batch on 100,000 samples of the paper's natural
+# curve 1.60-1.69 against 1.79-1.83 ms sorted and 1.60-1.65 against 1.94-2.21
+# shuffled, on 4 and 100 smooth keys equal within noise, 1.69-1.73 against 1.69-1.76).
+# Both plans converge to the polar factor (~1e-15), so the backends agree to 1e-12.
 _MAX_STEPS = _polar.MAX_STEPS
 _DET_MIN = _polar.DET_MIN
 _DET_MAX = _polar.DET_MAX
-_COND_MAX = _polar.COND_MAX
+_SQUARES_MIN = _polar.SQUARES_MIN
+_SQUARES_MAX = _polar.SQUARES_MAX
+_COND_MAX_SQUARED = _polar.COND_MAX * _polar.COND_MAX
+_ISOTROPIC = _polar.ISOTROPIC
 _BEZIER_DIRECT_MAX = 64
 #: Samples per block (and matrices per call of :func:`polar_block`): the block's
 #: work space (16 rows, 16 KB) stays in L1.
@@ -258,12 +264,52 @@ def _squares(v):
 
 
 @njit(**_INLINE)
-def _frobenius_scale(x, c, det):
-    """``g = (||X^-1||_F / ||X||_F)^(1/2)`` (``X^-1 = cof^T / det``) and ``1 / (g det)``,
-    with one division for ``g``: ``g^2 = sqrt(|cof|^2 |X|^2) / (|X|^2 det)``."""
-    squares = _squares(x)
-    g = _sqrt(_sqrt(_squares(c) * squares) / (squares * det))
-    return g, 1.0 / (g * det)
+def first_step(squares, c, det):
+    """Step 0's coefficients ``(a, b)``: ``X_1 = (a X + b cof X) / 2``, scaled and normalized.
+
+    Parameters
+    ----------
+    squares : float
+        ``p1 = ||X||_F^2``.
+    c : tuple of 9 floats
+        ``cof X``, row-major.
+    det : float
+        ``det X > 0``.
+
+    Returns
+    -------
+    a, b : float
+        ``g / y`` and ``1 / (g y det)``: the Newton step scaled by ``g`` (the
+        estimate of the optimal scaling of :func:`glinterp._polar.first_scale`,
+        ``g^2 = s / det`` with ``s^2 = l`` the estimate of ``s_2^2``), divided by
+        ``y = (g^2 (p1 - l) + 2)^(1/2) / 2``, the value that ``(g s_i + 1 / (g
+        s_i)) / 2`` takes for ``s_1`` and ``s_3`` when ``l = s_2^2`` (then ``g^2
+        s_1 s_3 = 1``). With ``u = 2 (s (s (p1 - l) + 2 det))^(-1/2)``, ``a = s u``
+        and ``b = u``: two divisions and two square roots, as many as the
+        Frobenius scaling that this replaced (they bound the loop's speed).
+
+    Notes
+    -----
+    When two singular values coincide, ``l`` is exact and ``X_1`` is the rotation
+    factor of ``X`` to ~1e-12; otherwise ``X_1``'s singular values straddle 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> X = np.diag([1.0, 0.5, 0.5])             # a double singular value
+    >>> C = np.linalg.det(X) * np.linalg.inv(X).T
+    >>> a, b = first_step((X**2).sum(), tuple(C.ravel()), np.linalg.det(X))
+    >>> bool(np.allclose((a * X + b * C) / 2, np.eye(3), rtol=0, atol=1e-12))
+    True
+    """
+    p2 = _squares(c)
+    p1_squared = squares * squares
+    numerator = squares * (p2 + _ISOTROPIC / 3.0 * p1_squared) - 9.0 * (det * det)
+    denominator = (2.0 + _ISOTROPIC) * p1_squared - 6.0 * p2
+    l2 = numerator / denominator
+    s2 = _sqrt(l2)
+    u = 2.0 / _sqrt(s2 * (s2 * (squares - l2) + 2.0 * det))
+    return s2 * u, u
 
 
 @njit(**_INLINE)
@@ -280,10 +326,11 @@ def _polar_rows(W):
 
     Newton ``X <- (g X + cof(X) / (g det X)) / 2`` (``X^-T = cof / det``) as in
     :mod:`glinterp._polar` (the same screening, stopping rule and step limit),
-    with Frobenius scaling at step 0 only: the numpy path also scales step 1
-    by ``det^(-1/3)``, which costs here as much as the step it saves (see the
-    constants above); both plans converge to the polar factor to ~1e-15. Each
-    matrix stops after the step at which its ``det X - 1 <= TAU``; a stopped
+    with step 0 scaled and normalized (:func:`first_step`), step 1 unscaled and
+    untested (:func:`_untested_pass`), later steps unscaled: the numpy path
+    scales step 1 by ``det^(-1/3)`` instead (see the constants above); both
+    plans converge to the polar factor to ~1e-15. Each matrix stops after the
+    step (from step 2 on) at which its ``det X - 1 <= TAU``; a stopped
     matrix takes the step ``X <- X`` (a select), so a sample's result does not
     depend on its neighbours: sorted or not, whatever the number of workers, it
     is the same.
@@ -294,15 +341,17 @@ def _polar_rows(W):
     for j in range(BLOCK):
         x, c, det = _matrix(W, j)
         squares = _squares(x)
-        good = (det > _DET_MIN) & (det < _DET_MAX) & (squares * _sqrt(squares) <= _COND_MAX * det)
-        g, h = _frobenius_scale(x, c, det)
+        good = ((det > _DET_MIN) & (det < _DET_MAX) & (squares > _SQUARES_MIN) & (squares < _SQUARES_MAX)
+                & (squares * squares * squares <= _COND_MAX_SQUARED * (det * det)))
+        g, h = first_step(squares, c, det)
         # Selects, not products: an excluded matrix may hold inf or NaN here. It becomes
         # the identity, frozen.
         for e in range(9):
             W[(_X + e) * _STRIDE + j] = _pick(good, 0.5 * (g * x[e] + h * c[e]), 1.0 if e % 4 == 0 else 0.0)
         W[_ACCEPTED * _STRIDE + j] = _pick(good, 1.0, 0.0)
         W[_FROZEN * _STRIDE + j] = _pick(good, 0.0, 1.0)
-    for step in range(1, _MAX_STEPS):
+    _untested_pass(W)
+    for step in range(2, _MAX_STEPS):
         remaining = _plain_pass(W, step == _MAX_STEPS - 1)
         if remaining == 0:
             return
@@ -330,6 +379,17 @@ def _plain_pass(W, final):
         _set_matrix(W, j, x, c, _pick(still, 1.0, 2.0), _pick(still, 1.0 / det, 0.0))
         remaining += going_on
     return remaining
+
+
+@njit(**_OPTIONS)
+def _untested_pass(W):
+    """Step 1: an unscaled step of every matrix not excluded, with no stopping test
+    (after step 0's normalization singular values may lie below 1, where ``det X - 1``
+    bounds nothing; after this step they are all ``>= 1`` again)."""
+    for j in range(BLOCK):
+        x, c, det = _matrix(W, j)
+        still = W[_FROZEN * _STRIDE + j] == 0.0
+        _set_matrix(W, j, x, c, _pick(still, 1.0, 2.0), _pick(still, 1.0 / det, 0.0))
 
 
 @njit(**_INLINE)

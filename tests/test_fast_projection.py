@@ -249,3 +249,75 @@ def test_random_batches_match_svd_where_unique(A, scale):
     unique = margin > 1e-6
     error = np.abs(R - ref).max(axis=(1, 2))
     assert (error[unique] <= np.maximum(1e-13 / margin[unique], 1e-13)).all()
+
+
+# -- step 0's scaling: the optimal g = (s_1 s_3)^(-1/2) when two singular values coincide --
+
+def double_singular_values(n, seed):
+    """n matrices with singular values (a, b, b) or (a, a, b), a/b in [0.2, 0.8] or [1.25, 5]."""
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(0.2, 5, n)
+    b = a * rng.uniform(0.2, 0.8, n) ** rng.choice([-1, 1], n)
+    sigmas = np.where(rng.random(n)[:, None] < 0.5, np.column_stack([a, b, b]), np.column_stack([a, a, b]))
+    return with_singular_values(sigmas, seed)
+
+
+def invariants(A):
+    """p1 = ||A||_F^2, p2 = ||cof A||_F^2, det A, and cof A (n, 3, 3), from numpy's inverse."""
+    det = np.linalg.det(A)
+    cof = det[:, None, None] * np.swapaxes(np.linalg.inv(A), -1, -2)
+    return (A**2).sum(axis=(1, 2)), (cof**2).sum(axis=(1, 2)), det, cof
+
+
+def first_step_result(A, backend):
+    """Step 0 of the backend's Newton iteration, X_1 (n, 3, 3), and its scaling g (n,)."""
+    p1, p2, det, cof = invariants(A)
+    if backend == "numba":
+        from glinterp import kernels
+        ab = np.array([kernels.first_step(p1[i], tuple(cof[i].ravel()), det[i]) for i in range(len(A))])
+        X1 = (ab[:, 0, None, None] * A + ab[:, 1, None, None] * cof) / 2
+        # a = g / c and b = 1 / (g c det): g^2 = a / (b det).
+        return X1, np.sqrt(ab[:, 0] / (ab[:, 1] * det))
+    g = _polar.first_scale(p1.copy(), p2, det)
+    return (g[:, None, None] * A + cof / (g * det)[:, None, None]) / 2, g
+
+
+def test_step0_scaling_is_optimal_for_a_double_singular_value():
+    A = double_singular_values(300, 51)
+    S = np.linalg.svd(A, compute_uv=False)
+    X1, g = first_step_result(A, glinterp.backend())
+    np.testing.assert_allclose(g, 1 / np.sqrt(S[:, 0] * S[:, 2]), rtol=1e-10)
+    # One step maps every singular value to one value; the kernel divides it out.
+    S1 = np.linalg.svd(X1, compute_uv=False)
+    np.testing.assert_allclose(S1[:, 2] / S1[:, 0], 1.0, rtol=0, atol=1e-11)
+    if glinterp.backend() == "numba":
+        np.testing.assert_allclose(X1, svd_projection(A)[0], rtol=0, atol=1e-11)
+
+
+@settings(max_examples=40, deadline=None)
+@given(arrays(np.float64, (20, 3, 3), elements=finite_entries), st.sampled_from([1e-40, 1.0, 1e40]))
+def test_step0_scaling_lies_between_the_pairwise_ones(A, scale):
+    A = A * scale
+    A[np.linalg.det(A) < 0] *= -1
+    S = np.linalg.svd(A, compute_uv=False)
+    keep = S[:, 2] > 1e-6 * S[:, 0]                       # what the screening accepts, roughly
+    A, S = A[keep], S[keep]
+    if not len(A):
+        return
+    _, g = first_step_result(A, glinterp.backend())
+    assert np.isfinite(g).all() and (g > 0).all()
+    assert (g >= (1 - 1e-9) / np.sqrt(S[:, 0] * S[:, 1])).all()
+    assert (g <= (1 + 1e-9) / np.sqrt(S[:, 1] * S[:, 2])).all()
+
+
+def test_step0_scaling_of_nearly_isotropic_matrices_stays_near_optimal():
+    # c R, with and without rounding-size noise: the estimate's N and D are rounding
+    # noise there, and its regularization keeps g near 1 / c (within 1%, which the
+    # step maps to 1 + 5e-5: any g > 0 converges).
+    rng = np.random.default_rng(52)
+    R = Rotation.random(200, random_state=53).as_matrix()
+    c = rng.uniform(0.5, 2, 200)
+    for noise in (0.0, 1e-15, 1e-13):
+        A = c[:, None, None] * R * (1 + rng.normal(0, noise, (200, 3, 3)))
+        _, g = first_step_result(A, glinterp.backend())
+        np.testing.assert_allclose(g, 1 / c, rtol=1e-2)
