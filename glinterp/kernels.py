@@ -265,7 +265,7 @@ def _squares(v):
 
 @njit(**_INLINE)
 def first_step(squares, c, det):
-    """Step 0's coefficients ``(a, b)``: ``X_1 = (a X + b cof X) / 2``, scaled and normalized.
+    """Step 0's coefficients ``(a, b)``: ``X_1 = a X + b cof X``, scaled and normalized.
 
     Parameters
     ----------
@@ -279,12 +279,12 @@ def first_step(squares, c, det):
     Returns
     -------
     a, b : float
-        ``g / y`` and ``1 / (g y det)``: the Newton step scaled by ``g`` (the
+        ``g / (2 y)`` and ``1 / (2 g y det)``: the Newton step scaled by ``g`` (the
         estimate of the optimal scaling of :func:`glinterp._polar.first_scale`,
         ``g^2 = s / det`` with ``s^2 = l`` the estimate of ``s_2^2``), divided by
         ``y = (g^2 (p1 - l) + 2)^(1/2) / 2``, the value that ``(g s_i + 1 / (g
         s_i)) / 2`` takes for ``s_1`` and ``s_3`` when ``l = s_2^2`` (then ``g^2
-        s_1 s_3 = 1``). With ``u = 2 (s (s (p1 - l) + 2 det))^(-1/2)``, ``a = s u``
+        s_1 s_3 = 1``). With ``u = (s (s (p1 - l) + 2 det))^(-1/2)``, ``a = s u``
         and ``b = u``: two divisions and two square roots, as many as the
         Frobenius scaling that this replaced (they bound the loop's speed).
 
@@ -299,7 +299,7 @@ def first_step(squares, c, det):
     >>> X = np.diag([1.0, 0.5, 0.5])             # a double singular value
     >>> C = np.linalg.det(X) * np.linalg.inv(X).T
     >>> a, b = first_step((X**2).sum(), tuple(C.ravel()), np.linalg.det(X))
-    >>> bool(np.allclose((a * X + b * C) / 2, np.eye(3), rtol=0, atol=1e-12))
+    >>> bool(np.allclose(a * X + b * C, np.eye(3), rtol=0, atol=1e-12))
     True
     """
     p2 = _squares(c)
@@ -308,15 +308,17 @@ def first_step(squares, c, det):
     denominator = (2.0 + _ISOTROPIC) * p1_squared - 6.0 * p2
     l2 = numerator / denominator
     s2 = _sqrt(l2)
-    u = 2.0 / _sqrt(s2 * (s2 * (squares - l2) + 2.0 * det))
+    u = 1.0 / _sqrt(s2 * (s2 * (squares - l2) + 2.0 * det))
     return s2 * u, u
 
 
 @njit(**_INLINE)
 def _set_matrix(W, j, x, c, a, b):
-    """Matrix ``j`` <- ``(a x + b c) / 2``."""
+    """Matrix ``j`` <- ``a x + b c``, each entry one fused multiply-add (the callers
+    pass the Newton step's halves: ``(g x + c / (g det)) / 2`` is ``a = g / 2``,
+    ``b = 1 / (2 g det)``, two multiplications per matrix instead of nine)."""
     for e in range(9):
-        W[(_X + e) * _STRIDE + j] = 0.5 * (a * x[e] + b * c[e])
+        W[(_X + e) * _STRIDE + j] = _fma(a, x[e], b * c[e])
 
 
 @njit(**_OPTIONS)
@@ -347,7 +349,7 @@ def _polar_rows(W):
         # Selects, not products: an excluded matrix may hold inf or NaN here. It becomes
         # the identity, frozen.
         for e in range(9):
-            W[(_X + e) * _STRIDE + j] = _pick(good, 0.5 * (g * x[e] + h * c[e]), 1.0 if e % 4 == 0 else 0.0)
+            W[(_X + e) * _STRIDE + j] = _pick(good, _fma(g, x[e], h * c[e]), 1.0 if e % 4 == 0 else 0.0)
         W[_ACCEPTED * _STRIDE + j] = _pick(good, 1.0, 0.0)
         W[_FROZEN * _STRIDE + j] = _pick(good, 0.0, 1.0)
     _untested_pass(W)
@@ -376,7 +378,7 @@ def _plain_pass(W, final):
     for j in range(BLOCK):
         x, c, det = _matrix(W, j)
         still, last, going_on = _stop_test(W, j, det, final)
-        _set_matrix(W, j, x, c, _pick(still, 1.0, 2.0), _pick(still, 1.0 / det, 0.0))
+        _set_matrix(W, j, x, c, _pick(still, 0.5, 1.0), _pick(still, 0.5 / det, 0.0))
         remaining += going_on
     return remaining
 
@@ -389,7 +391,7 @@ def _untested_pass(W):
     for j in range(BLOCK):
         x, c, det = _matrix(W, j)
         still = W[_FROZEN * _STRIDE + j] == 0.0
-        _set_matrix(W, j, x, c, _pick(still, 1.0, 2.0), _pick(still, 1.0 / det, 0.0))
+        _set_matrix(W, j, x, c, _pick(still, 0.5, 1.0), _pick(still, 0.5 / det, 0.0))
 
 
 @njit(**_INLINE)

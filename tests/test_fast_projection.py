@@ -275,8 +275,8 @@ def first_step_result(A, backend):
     if backend == "numba":
         from glinterp import kernels
         ab = np.array([kernels.first_step(p1[i], tuple(cof[i].ravel()), det[i]) for i in range(len(A))])
-        X1 = (ab[:, 0, None, None] * A + ab[:, 1, None, None] * cof) / 2
-        # a = g / c and b = 1 / (g c det): g^2 = a / (b det).
+        X1 = ab[:, 0, None, None] * A + ab[:, 1, None, None] * cof
+        # a = g / (2 y) and b = 1 / (2 g y det): g^2 = a / (b det).
         return X1, np.sqrt(ab[:, 0] / (ab[:, 1] * det))
     g = _polar.first_scale(p1.copy(), p2, det)
     return (g[:, None, None] * A + cof / (g * det)[:, None, None]) / 2, g
