@@ -109,9 +109,11 @@ _TAU = _polar.TAU
 # Frobenius scaling of the previous kernels, not kept). Passes per block of 128 on
 # the paper's natural curve: 3, against 4.1 sorted and 5 shuffled with Frobenius
 # scaling at step 0 only; on bench.py's smooth curves 3.5-4 against 3.8-4 (simulated
-# on the singular values; polar_batch on 100,000 samples of the paper's natural
-# curve 1.60-1.69 against 1.79-1.83 ms sorted and 1.60-1.65 against 1.94-2.21
-# shuffled, on 4 and 100 smooth keys equal within noise, 1.69-1.73 against 1.69-1.76).
+# on the singular values). polar_batch on 100,000 samples, with the fused halves of
+# _set_matrix, against the Frobenius kernels before both: the paper's natural curve
+# 1.48-1.49 against 1.77-1.79 ms sorted and 1.48-1.49 against 1.94-1.97 shuffled; 4
+# smooth keys 1.59 against 1.70-1.73 sorted, 1.66 against 1.73-1.77 shuffled; 100
+# smooth keys 1.61-1.62 against 1.71-1.73, 1.64-1.65 against 1.81-1.84.
 # Both plans converge to the polar factor (~1e-15), so the backends agree to 1e-12.
 _MAX_STEPS = _polar.MAX_STEPS
 _DET_MIN = _polar.DET_MIN
