@@ -204,7 +204,7 @@ def rotation_factor_scaled(E, work=None):
     if not ok.all():
         _neutralize(E, cof, det, ~ok)
         squares[~ok] = 3.0
-    # Step 0, Frobenius-scaled: g = (||X^-1||_F / ||X||_F)^(1/2), ||X^-1||_F = ||cof||_F / det.
+    # Step 0, scaled by the estimated optimal g (first_scale; ||cof||_F^2 costs one more pass).
     scale = _step(Y, cof, det, first_scale(squares, _sum_of_squares(cof, tmp), det))
     # Per matrix: after the step at which it passes the test, a matrix stops
     # (its later steps are no-ops), so its result depends on it alone, not on
@@ -242,7 +242,6 @@ def first_scale(squares, cof_squares, det):
         singular values ``l_i = s_i^2`` of ``X`` have the elementary symmetric
         functions ``p1``, ``p2`` and ``p3 = det^2``; within the screening's
         bounds (``SQUARES_MIN < p1 < SQUARES_MAX``, ``DET_MIN < det < DET_MAX``).
-        ``squares`` is overwritten.
 
     Returns
     -------
@@ -260,8 +259,8 @@ def first_scale(squares, cof_squares, det):
     only matters for a nearly isotropic ``X``, whose ``N`` and ``D`` are rounding
     noise (~1e-15 ``p1^3`` and ~1e-14 ``p1^2``, against ``d p1 / 3 = 3e-13 p1^3`` and
     ``d = 1e-12 p1^2``): it holds ``l`` within ~1% of ``p1 / 3 > 0`` there, and moves
-    it by a relative ~1e-12 elsewhere. Every ``l`` lies in ``[l_3,
-    l_1]``, so ``g`` lies between ``(s_1 s_2)^(-1/2)`` and ``(s_2 s_3)^(-1/2)``; and
+    it by a relative ~1e-12 elsewhere. Every ``l`` (a convex combination of ``N /
+    D`` and ``p1 / 3``) lies in ``[l_3, l_1]``, so ``g`` lies between ``(s_1 s_2)^(-1/2)`` and ``(s_2 s_3)^(-1/2)``; and
     any ``g > 0`` keeps the limit (the polar factor of ``g X`` is that of ``X``).
 
     Examples

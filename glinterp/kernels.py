@@ -318,7 +318,7 @@ def first_step(squares, c, det):
 def _set_matrix(W, j, x, c, a, b):
     """Matrix ``j`` <- ``a x + b c``, each entry one fused multiply-add (the callers
     pass the Newton step's halves: ``(g x + c / (g det)) / 2`` is ``a = g / 2``,
-    ``b = 1 / (2 g det)``, two multiplications per matrix instead of nine)."""
+    ``b = 1 / (2 g det)``: the halving costs two multiplications per matrix, not nine)."""
     for e in range(9):
         W[(_X + e) * _STRIDE + j] = _fma(a, x[e], b * c[e])
 
@@ -347,11 +347,11 @@ def _polar_rows(W):
         squares = _squares(x)
         good = ((det > _DET_MIN) & (det < _DET_MAX) & (squares > _SQUARES_MIN) & (squares < _SQUARES_MAX)
                 & (squares * squares * squares <= _COND_MAX_SQUARED * (det * det)))
-        g, h = first_step(squares, c, det)
+        a, b = first_step(squares, c, det)
         # Selects, not products: an excluded matrix may hold inf or NaN here. It becomes
         # the identity, frozen.
         for e in range(9):
-            W[(_X + e) * _STRIDE + j] = _pick(good, _fma(g, x[e], h * c[e]), 1.0 if e % 4 == 0 else 0.0)
+            W[(_X + e) * _STRIDE + j] = _pick(good, _fma(a, x[e], b * c[e]), 1.0 if e % 4 == 0 else 0.0)
         W[_ACCEPTED * _STRIDE + j] = _pick(good, 1.0, 0.0)
         W[_FROZEN * _STRIDE + j] = _pick(good, 0.0, 1.0)
     _untested_pass(W)
