@@ -612,14 +612,18 @@ def print_fast_paths(results):
         print(f"    unsorted t          {ms('unsorted_t'):8.2f} ms  {ms('unsorted_t') / ms('sorted_t'):.2f}x "
               f"the same t sorted ({ms('sorted_t'):.2f} ms; <= 1.2: "
               f"{verdict(ms('unsorted_t') <= 1.2 * ms('sorted_t'))})")
-        print(f"    geodesic sample     {ms('geodesic'):8.2f} ms  {ms('geodesic') / ms('natural'):.2f}x natural "
-              f"(<= 1: {verdict(ms('geodesic') <= ms('natural'))})")
+        # The issue sets these three targets for the fast extra only ("with [fast], the
+        # other paths"): the numpy path prints its ratios without a verdict.
+        def target(text, met):
+            return f" ({text}: {verdict(met)})" if backend == "numba" else ""
+        print(f"    geodesic sample     {ms('geodesic'):8.2f} ms  {ms('geodesic') / ms('natural'):.2f}x natural"
+              + target("<= 1", ms('geodesic') <= ms('natural')))
         print(f"    getGL float64       {ms('gl64'):8.2f} ms")
-        print(f"    getGL float32       {ms('gl32'):8.2f} ms  {ms('gl32') / ms('gl64'):.2f}x float64 "
-              f"(<= 0.8: {verdict(ms('gl32') <= 0.8 * ms('gl64'))})")
+        print(f"    getGL float32       {ms('gl32'):8.2f} ms  {ms('gl32') / ms('gl64'):.2f}x float64"
+              + target("<= 0.8", ms('gl32') <= 0.8 * ms('gl64')))
         if ms("order1") is not None:
-            print(f"    order-1 sample      {ms('order1'):8.2f} ms  {ms('order1') / ms('natural'):.2f}x order 0 "
-                  f"(<= 2: {verdict(ms('order1') <= 2 * ms('natural'))})")
+            print(f"    order-1 sample      {ms('order1'):8.2f} ms  {ms('order1') / ms('natural'):.2f}x order 0"
+                  + target("<= 2", ms('order1') <= 2 * ms('natural')))
         else:
             print("    order-1 sample      not measured (this Interpolator has no order=)")
     print()
