@@ -333,9 +333,10 @@ class PoseWriter:
         inverse : bool
             Write ``[[R^T, -R^T p], [0, 1]]`` instead of ``[[R, p], [0, 1]]``.
         zeroed : bool
-            ``out`` is known to hold zeros (``np.zeros``, whose pages the OS
-            zeroes anyway on first touch): skip writing the three zero
-            entries, 3 of the 16 strided column writes.
+            ``out`` is known to hold zeros (``np.zeros``). Part of every curve's
+            ``write`` protocol, for writers that write entry by entry and may
+            skip the zero ones; this one writes every pose whole either way
+            (its chunks are built as rows, then copied once).
 
         Returns
         -------
@@ -361,7 +362,7 @@ class PoseWriter:
         if self._kernel is not None and backend() == "numba":
             bad = self._write_compiled(t, flat, gl, inverse)
         else:
-            bad = self._write_numpy(t, flat, gl, inverse, zeroed)
+            bad = self._write_numpy(t, flat, gl, inverse)
         if bad.size:
             poses = self._exact(t[bad])
             if inverse:
@@ -385,7 +386,7 @@ class PoseWriter:
             raise _beyond_error(pose[0, :3, 3], float(at[0]), flat.dtype)
         return np.flatnonzero(rejected)
 
-    def _write_numpy(self, t, flat, gl, inverse, zeroed):
+    def _write_numpy(self, t, flat, gl, inverse):
         """The chunked numpy path; returns the samples to recompute by the exact path.
 
         Unsorted ``t`` is sorted once (one chunk of output then comes from a
@@ -589,8 +590,8 @@ def _invert_translation(V, scale):
 
 def _pose_rows(dtype, constant_columns):
     """This thread's ``(16, CHUNK)`` buffer of ``dtype`` for one chunk's poses, entry by
-    entry, with the constant entries filled in (reused: fresh, its page faults would
-    cost ~0.1 ms a call)."""
+    entry, with the constant entries filled in (reused across calls, as the Newton
+    scratch is: a fresh 1 MB buffer would add its page faults to every call)."""
     buffers = getattr(_POSE_ROWS, "buffers", None)
     if buffers is None:
         buffers = _POSE_ROWS.buffers = {}
