@@ -323,6 +323,13 @@ def _set_matrix(W, j, x, c, a, b):
         W[(_X + e) * _STRIDE + j] = _fma(a, x[e], b * c[e])
 
 
+@njit(**_INLINE)
+def _unscaled_step(W, j, x, c, det, still):
+    """Matrix ``j`` <- ``(X + cof X / det) / 2`` if ``still``, else unchanged (a select:
+    ``1 X + 0 cof``)."""
+    _set_matrix(W, j, x, c, _pick(still, 0.5, 1.0), _pick(still, 0.5 / det, 0.0))
+
+
 @njit(**_OPTIONS)
 def _polar_rows(W):
     """Replace every matrix of the block by its rotation factor; row ``_ACCEPTED``
@@ -380,7 +387,7 @@ def _plain_pass(W, final):
     for j in range(BLOCK):
         x, c, det = _matrix(W, j)
         still, last, going_on = _stop_test(W, j, det, final)
-        _set_matrix(W, j, x, c, _pick(still, 0.5, 1.0), _pick(still, 0.5 / det, 0.0))
+        _unscaled_step(W, j, x, c, det, still)
         remaining += going_on
     return remaining
 
@@ -393,7 +400,7 @@ def _untested_pass(W):
     for j in range(BLOCK):
         x, c, det = _matrix(W, j)
         still = W[_FROZEN * _STRIDE + j] == 0.0
-        _set_matrix(W, j, x, c, _pick(still, 0.5, 1.0), _pick(still, 0.5 / det, 0.0))
+        _unscaled_step(W, j, x, c, det, still)
 
 
 @njit(**_INLINE)

@@ -278,7 +278,7 @@ def first_step_result(A, backend):
         X1 = ab[:, 0, None, None] * A + ab[:, 1, None, None] * cof
         # a = g / (2 y) and b = 1 / (2 g y det): g^2 = a / (b det).
         return X1, np.sqrt(ab[:, 0] / (ab[:, 1] * det))
-    g = _polar.first_scale(p1.copy(), p2, det)
+    g = _polar.first_scale(p1, p2, det)
     return (g[:, None, None] * A + cof / (g * det)[:, None, None]) / 2, g
 
 
