@@ -84,9 +84,14 @@ __all__ = ["rotation_factor_soa", "rotation_factor_scaled", "first_scale", "scra
            "SCALED_STEPS", "MAX_STEPS", "DET_MIN", "DET_MAX", "SQUARES_MIN", "SQUARES_MAX", "COND_MAX",
            "ISOTROPIC"]
 
-#: Matrices per chunk: the working set (~2.4 MB with the curve rows) stays in
-#: L2/L3, and numpy's per-call overhead is small next to the work per call.
-CHUNK = 1 << 13
+#: Matrices per chunk. A chunk's working set is ~416 bytes per sample (the curve
+#: rows, this module's scratch and the chunk's poses): at 5,120 samples, 2 MiB,
+#: the L2 of the development machine's cores. Smaller chunks make more ufunc calls
+#: per sample, larger ones spill to L3: benchmarks/chunk_sweep.py found the
+#: numpy path's sample(100000) 0.92-0.99x as long as at 8,192, the size before,
+#: within a plateau from 4,096 to 8,192 (1.08x at 3,072, 1.1-1.2x at 12,288-16,384).
+#: A multiple of 8, so that every scratch row stays aligned (aligned_empty).
+CHUNK = 5120
 
 TAU = 1e-8
 SCALED_STEPS = 2

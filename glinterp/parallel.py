@@ -9,7 +9,7 @@ would (its Newton iteration stops per matrix, but a chunk's curve rows are one
 BLAS product, whose rounding may depend on where a sample sits in it). The
 threads run in parallel because numpy's ufuncs and BLAS release the GIL, and
 so do the compiled kernels (``nogil``, one call per piece). The numpy path
-makes ~130 ufunc calls per chunk of 8192 samples: each holds the GIL to
+makes ~130 ufunc calls per chunk (measured at 8,192 samples): each holds the GIL to
 dispatch (~250 us per chunk in all, ~15% of the chunk's time) and takes it
 back after a loop of only 2-20 us, shorter than a thread waiting for the GIL
 takes to wake up on a virtual machine, so there two threads mostly take
