@@ -23,9 +23,9 @@ average at the start and the end (the machine may be shared):
    identical); target >= 1.7x. This needs both cores: on a machine where other
    work runs, the load average says how much of the second core was free.
    Next to it, what two threads gain for plain numpy calls of a given loop
-   length (the GIL is held to dispatch each call and taken back after its
-   loop: when the loops are short next to a thread's wake-up, threads take
-   turns instead of overlapping).
+   length, and for the Newton iteration alone (the GIL is held to dispatch
+   each call and taken back after its loop: when the loops are short next to
+   a thread's wake-up, threads take turns instead of overlapping).
 
 Each figure is the minimum over several repeats, in interleaved rounds, so
 that a burst of other work on the machine inflates neither side of a ratio.
@@ -51,6 +51,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import glinterp  # noqa: E402
 from glinterp.backends import use_backend  # noqa: E402
+from glinterp._polar import aligned_empty, rotation_factor_scaled  # noqa: E402
 from glinterp.sampling import CHUNK  # noqa: E402
 
 from bench import best_ms, machine, naive_pipeline  # noqa: E402
@@ -105,27 +106,44 @@ def page_faults_ms(n, repeats=15):
     return best_ms(fresh, repeats) - best_ms(warm, repeats)
 
 
-def thread_gain(columns, calls=400, rounds=5):
-    """(us per call, speed-up) of two threads each running ``calls`` subtracts of (9, columns),
-    each on its own arrays, against one thread running both batches."""
-    pairs = [(np.random.rand(9, columns), np.random.rand(9, columns)) for _ in range(2)]
+def thread_gain(make_call, calls=400, rounds=5):
+    """(us per call, speed-up) of two threads each running ``calls`` calls of its own
+    ``make_call()`` (each on its own arrays), against one thread running both batches."""
+    own = [make_call() for _ in range(2)]
 
-    def job(pair):
-        a, b = pair
+    def job(call):
         for _ in range(calls):
-            np.subtract(a, b, out=a)
+            call()
     serial = parallel = np.inf
     with ThreadPoolExecutor(2) as pool:
         for _ in range(rounds):
             start = time.perf_counter()
-            job(pairs[0])
-            job(pairs[1])
+            job(own[0])
+            job(own[1])
             serial = min(serial, time.perf_counter() - start)
             start = time.perf_counter()
-            for future in [pool.submit(job, pair) for pair in pairs]:
+            for future in [pool.submit(job, call) for call in own]:
                 future.result()
             parallel = min(parallel, time.perf_counter() - start)
     return serial / (2 * calls) * 1e6, serial / parallel
+
+
+def subtract_call(rows, columns):
+    """One in-place subtract of two (rows, columns) arrays of this call's own."""
+    a, b = np.random.rand(rows, columns), np.random.rand(rows, columns)
+    return lambda: np.subtract(a, b, out=a)
+
+
+def newton_call(rng):
+    """The numpy path's Newton iteration on one chunk of its own: CHUNK matrices near rotations."""
+    X = np.linalg.qr(rng.normal(size=(CHUNK, 3, 3)))[0] + 0.05 * rng.normal(size=(CHUNK, 3, 3))
+    X = np.moveaxis(X, 0, -1).copy()
+    E, work = aligned_empty((5, 3, CHUNK)), aligned_empty((2, 3, 3, CHUNK))
+
+    def call():
+        E[:3] = X
+        rotation_factor_scaled(E, work)
+    return call
 
 
 # The curve the forked processes evaluate: set before the pool forks, so each inherits it.
@@ -230,7 +248,10 @@ def main(argv=None):
         pool.join()
         touch = first_touch_ms(N_WORKERS)
     stages = stage_profile(natural, N, 10)
-    threads = {columns: thread_gain(columns) for columns in (CHUNK, 4 * CHUNK, 8 * CHUNK)}
+    threads = {f"{rows}-row subtract, {columns:6} columns": thread_gain(lambda r=rows, c=columns: subtract_call(r, c))
+               for rows, columns in ((1, CHUNK), (9, CHUNK), (9, 4 * CHUNK), (9, 8 * CHUNK))}
+    rng = np.random.default_rng(0)
+    threads["Newton iteration on one chunk"] = thread_gain(lambda: newton_call(rng), calls=20)
     faults = page_faults_ms(N)
     load_at_end = os.getloadavg()
 
@@ -254,10 +275,11 @@ def main(argv=None):
     print(f"\n4. sample({N_WORKERS:,}): workers=1 {best['workers=1']:.1f} ms, "
           f"workers=2 {best['workers=2']:.1f} ms: speed-up {speedup:.2f}x "
           f"(target >= 1.7x: {'met' if speedup >= 1.7 else 'NOT met'})")
-    print("   what two threads gain on this machine for numpy calls of one loop length "
-          "(each thread its own arrays, 2 x 400 calls of a 9-row subtract):")
-    for columns, (loop_us, gain) in threads.items():
-        print(f"   {columns:6} columns, {loop_us:6.1f} us per call: 2-thread speed-up {gain:.2f}x")
+    print("   what two threads gain on this machine for numpy calls of one loop length, each "
+          "thread on its own arrays (2 x 400 calls; the Newton iteration, whose calls are mostly "
+          "on single rows, 2 x 20):")
+    for label, (call_us, gain) in threads.items():
+        print(f"   {label:34} {call_us:8.1f} us per call: 2-thread speed-up {gain:.2f}x")
     if pool is None:
         print("\n5. two processes: not measured (needs Linux: fork and memfd_create)")
     else:
