@@ -127,7 +127,7 @@ def _project_so3(A, W):
     flat = M.reshape(-1, 3, 3)
     if len(flat) < _NEWTON_MIN_BATCH:
         return _svd_rotations(flat).reshape(M.shape)
-    R = np.empty_like(flat)
+    R = np.empty(flat.shape)
     rejected = newton_rotations(flat, R)
     if rejected.size:
         R[rejected] = _svd_rotations(flat[rejected])

@@ -257,7 +257,12 @@ def newton_rotations(M: np.ndarray, out: np.ndarray) -> np.ndarray:
     if backend() == "numba":
         from . import kernels
         rejected = np.zeros(len(M), dtype=bool)
-        kernels.polar_batch(M.reshape(-1, 9), out.reshape(-1, 9), rejected)
+        # The kernel reads and writes flat C-ordered rows: reshaping a stack in another
+        # layout (a transposed one, say) copies it, so the results go through one.
+        target = out if out.flags.c_contiguous else np.empty(out.shape)
+        kernels.polar_batch(np.ascontiguousarray(M).reshape(-1, 9), target.reshape(-1, 9), rejected)
+        if target is not out:
+            out[...] = target
         return np.flatnonzero(rejected)
 
     def fill(start, stop, V):

@@ -112,3 +112,24 @@ def test_bad_matrices():
         glinterp.project_so3(np.eye(4))
     with pytest.raises(GlinterpError, match=r"A must have shape \(\.\.\., 4, 4\) or \(\.\.\., 3, 4\)"):
         glinterp.project_se3(np.eye(3))
+
+
+@pytest.mark.parametrize("layout", ["transposed", "strided", "fortran", "read-only"])
+@pytest.mark.parametrize("n", [63, 64, 300])       # below and from the Newton path's batch size
+def test_any_memory_layout_gives_the_contiguous_copys_results(layout, n):
+    # Each backend's batch path reads and writes flat rows: a stack in another layout
+    # must give the bits of its C-ordered copy, never what an unfilled buffer held.
+    A = RNG.normal(size=(2 * n, 4, 4))
+    A[..., 3, :] = [0.0, 0.0, 0.0, 1.0]
+    view = {"transposed": lambda: A[:n].transpose(0, 2, 1)[:, :, :],
+            "strided": lambda: A[::2],
+            "fortran": lambda: np.asfortranarray(A[:n]),
+            "read-only": lambda: np.lib.stride_tricks.as_strided(A[:n], writeable=False)}[layout]()
+    copy = np.ascontiguousarray(view)
+    for project, block in ((glinterp.project_so3, lambda X: X[..., :3, :3]), (glinterp.project_se3, lambda X: X)):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ProjectionWarning)
+            got, expected = project(block(view)), project(block(copy))
+        assert np.isfinite(got).all()
+        np.testing.assert_array_equal(got, expected)
+        np.testing.assert_allclose(got[..., :3, :3], svd_project_so3(block(copy)[..., :3, :3]), atol=1e-10)
