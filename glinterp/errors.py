@@ -7,7 +7,7 @@ wrong *type* (a string for a number, a non-bool flag) is a :class:`TypeError`
 instead, as in Python itself.
 """
 
-__all__ = ["GlinterpError", "ProjectionWarning"]
+__all__ = ["GlinterpError", "SingularSetError", "ProjectionWarning"]
 
 
 class GlinterpError(ValueError):
@@ -23,6 +23,30 @@ class GlinterpError(ValueError):
     rotation axis (x, y, z) must be non-zero, got (0.0, 0.0, 0.0)
     >>> issubclass(GlinterpError, ValueError)
     True
+    """
+
+
+class SingularSetError(GlinterpError):
+    """A derivative asked for where the projected curve has none: its ambient
+    matrix lies on the projection's singular set (``sigma_2 + sign(det) sigma_3 =
+    0`` to working precision), where the closest rotation is not unique.
+
+    The Interpolator's message names the first such ``t``; ``interp.singular_intervals``
+    lists where a curve comes near the set.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import numpy as np
+    >>> import glinterp
+    >>> interp = glinterp.Interpolator("natural", keys=[np.eye(4), glinterp.rotation(180, 1, 0, 0)])
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", glinterp.ProjectionWarning)  # the curve warns it passes there
+    ...     try:
+    ...         interp(np.array([0.1, 0.5]), order=1)
+    ...     except glinterp.SingularSetError as error:
+    ...         print(str(error).split(":")[0])
+    the derivative at t = 0.5 does not exist
     """
 
 

@@ -12,7 +12,7 @@ from ._checks import as_count, as_flag, as_float_array, as_gl_dtype, as_metric, 
 from .constant import ConstantCurve
 from .backends import backend
 from .curve_derivatives import RATE_CHUNK, jet_rates, projected_jet
-from .errors import GlinterpError, ProjectionWarning
+from .errors import GlinterpError, ProjectionWarning, SingularSetError
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
 from .lie import inverse
@@ -1412,7 +1412,10 @@ def _curve_rates(curve, t, order, frame, workers=1):
         # Each piece checks its own rates, on its own thread; an overflow there is that
         # check's clear error, not numpy's warning.
         with np.errstate(over="ignore", invalid="ignore"):
-            return _finite_rates(x, compute(x, out))
+            try:
+                return _finite_rates(x, compute(x, out))
+            except SingularSetError:
+                raise _singular_sample_error(x, lambda part: compute(part, None)) from None
     # The compiled kernels compute each sample alone; the numpy path per chunk of
     # RATE_CHUNK (glinterp/parallel.py: pieces then start on chunk boundaries).
     chunk = None if backend() == "numba" else RATE_CHUNK
@@ -1429,6 +1432,30 @@ def _finite_rates(t, rates):
                             "through the projection's singular set there, or its rates overflow "
                             "float64 (keys far apart at key times close together)")
     return rates
+
+
+def _singular_sample_error(t, compute):
+    """The error naming the first ``t`` on the projection's singular set, where ``compute(t)``
+    raised :class:`SingularSetError` for the whole ``t``: found by halving (each sample's
+    rates are its own, so a part raises if and only if it holds such a sample), in work
+    about twice one call's."""
+    lo, hi = 0, t.size
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ProjectionWarning)    # the whole call has warned
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            try:
+                compute(t[lo:mid])
+            except SingularSetError:
+                hi = mid
+            else:
+                lo = mid
+    return SingularSetError(
+        f"the derivative at t = {float(t[lo])!r} does not exist: the curve's ambient matrix lies "
+        "on the singular set of the projection there (sigma_2 + sign(det) sigma_3 = 0 to working "
+        "precision), where its closest rotation is not unique; sample beside it "
+        "(interp.singular_intervals lists where the curve comes near the set), or use method "
+        "'min_acceleration' or 'geodesic'")
 
 
 def _cubic_lipschitz(ambient, breaks):

@@ -42,7 +42,7 @@ import math
 import numpy as np
 
 from ._checks import as_float_array
-from .errors import GlinterpError
+from .errors import GlinterpError, SingularSetError
 from .projection import project_so3
 
 __all__ = ["projection_jet", "rotation_jet_soa", "MAX_ORDER"]
@@ -214,7 +214,7 @@ def _skew_solver(S):
     singular = ~(det > 1e-13 * scale ** 3)
     if np.any(singular):
         index = int(np.flatnonzero(singular.reshape(-1))[0])
-        raise GlinterpError(
+        raise SingularSetError(
             f"B[{index}] lies on the singular set of the projection (sigma_2 + sign(det) sigma_3 "
             "= 0 to working precision): its closest rotation is not unique and has no derivative")
     adj *= 1.0 / det

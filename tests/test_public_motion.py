@@ -420,6 +420,23 @@ def test_a_derivative_on_the_singular_set_is_an_error_not_nan():
             interp.cost()
 
 
+@pytest.mark.parametrize("method", ["natural", "bezier"])
+@pytest.mark.parametrize("workers", [1, 2])
+@pytest.mark.parametrize("order", [1, 2])
+def test_the_singular_set_error_names_the_first_t_on_it(method, order, workers):
+    # Keys 180 degrees apart: the ambient curve's midpoint, t = 0.5, is rank-deficient.
+    interp = Interpolator(method, keys=two_keys(180.0))
+    rng = np.random.default_rng(order)
+    t = rng.permutation(np.concatenate([np.linspace(0.0, 1.0, 9000), [0.5, 0.5]]))    # 0.5 only twice
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ProjectionWarning)
+        for samples in (t, np.sort(t), np.array([0.25, 0.5])):
+            with pytest.raises(glinterp.SingularSetError, match=r"^the derivative at t = 0\.5 does not exist: "):
+                interp(samples, order=order, workers=workers)
+        # Beside it, every rate exists and is finite.
+        assert np.isfinite(interp(np.array([0.25, 0.5 + 1e-9, 0.75]), order=order)).all()
+
+
 @pytest.mark.parametrize("inverse", [False, True])
 @pytest.mark.parametrize("frame", ["world", "body"])
 def test_geodesic_closed_form_rates_equal_its_jets(inverse, frame):
