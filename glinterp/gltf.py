@@ -78,6 +78,10 @@ FALLBACK_CUBE_SIZE = 0.6
 # passing through a key does not z-fight with it.
 KEY_CUBE_SCALE = 1.03
 SUFFIXES = (".glb", ".gltf")
+#: Most samples baked per curve (duration * fps): 10^7 poses are ~280 MB of glTF buffer.
+MAX_SAMPLES = 10_000_000
+# glTF stores every number as float32: larger magnitudes would be inf in the file.
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 _FLOAT, _UINT16 = 5126, 5123                    # glTF componentType
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -127,9 +131,12 @@ def export_gltf(file: "str | os.PathLike", *interpolators: Interpolator, fps: fl
         ``duration`` or ``cube_size``, a non-bool ``keys`` or ``polyline``.
     GlinterpError
         No interpolators; ``fps``, ``duration`` or ``cube_size`` not positive
-        and finite; a suffix other than .glb/.gltf; a folder that does not
-        exist or cannot be written; an interpolator with too few keys for its
-        method.
+        and finite (``cube_size`` also at most 1e38, inside float32, as glTF
+        stores it); ``duration * fps`` above :data:`MAX_SAMPLES` samples per
+        curve, or sample times too close together to increase in float32; a
+        curve whose translations leave the float32 range; a suffix other than
+        .glb/.gltf; a folder that does not exist or cannot be written; an
+        interpolator with too few keys for its method.
     ImportError
         pygltflib is not installed (``pip install glinterp[gltf]``).
 
@@ -147,7 +154,8 @@ def export_gltf(file: "str | os.PathLike", *interpolators: Interpolator, fps: fl
     fps = _positive(fps, "fps")
     duration = None if duration is None else _positive(duration, "duration")
     keys, polyline = _flag(keys, "keys"), _flag(polyline, "polyline")
-    cube_size = None if cube_size is None else _positive(cube_size, "cube_size")
+    # The cubes' corners and the camera planes are float32 in the file.
+    cube_size = None if cube_size is None else _positive(cube_size, "cube_size", 1e38)
     try:
         import pygltflib
     except ImportError as exc:
@@ -186,15 +194,33 @@ def _baked_track(index, interp, fps, duration):
         raise GlinterpError(f"interpolators[{index}]: {exc}") from None
     if duration is None:
         duration = float(_segment_count(interp.times, start, end, closed=interp.closed))
-    steps = max(1, math.ceil(duration * fps * (1.0 - 1e-12)))
+    steps = _sample_count(duration, fps)
     seconds = np.linspace(0.0, duration, steps + 1)
+    if not np.all(np.diff(seconds.astype(np.float32)) > 0.0):
+        raise GlinterpError(f"duration {duration!r} s at fps {fps!r}: the {steps + 1} sample times are not "
+                            "strictly increasing in float32, as glTF stores them (spacing "
+                            f"{duration / steps:.3g} s): give a longer duration or a lower fps")
     t = np.clip(start + (seconds / duration) * (end - start), start, end)
     t[-1] = end
     poses, key_poses = interp(t), interp.keys
     if interp.is_view_path:
         # The camera's pose is the inverse of the view matrix.
         poses, key_poses = inverse(poses), inverse(key_poses)
+    for what, values in (("poses", poses), ("keys", key_poses)):
+        largest = float(np.abs(values[:, :3, 3]).max())
+        if largest > _FLOAT32_MAX:
+            raise GlinterpError(f"interpolators[{index}]: its {what} reach a translation of {largest:.3g}, "
+                                f"beyond the float32 range ({_FLOAT32_MAX:.3g}) glTF stores: scale the keys down")
     return _Track(index, interp.is_view_path, seconds, poses, key_poses)
+
+
+def _sample_count(duration, fps):
+    """Sample intervals of one curve: ``ceil(duration * fps)``, at least 1, at most MAX_SAMPLES."""
+    product = duration * fps * (1.0 - 1e-12)
+    if not product <= MAX_SAMPLES:                  # inf too
+        raise GlinterpError(f"duration {duration!r} s at fps {fps!r} asks for {duration * fps:.3g} samples "
+                            f"per curve, more than the {MAX_SAMPLES:,} an export bakes: lower fps or duration")
+    return max(1, math.ceil(product))
 
 
 def _segment_count(knots, start, end, *, closed=False):
@@ -351,13 +377,20 @@ def _checked_interpolators(interpolators):
     return interpolators
 
 
-def _positive(value, name):
+def _positive(value, name, limit=math.inf):
+    """``value`` as a float in (0, ``limit``], or the error naming ``name``."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")
-    value = float(value)
-    if not (math.isfinite(value) and value > 0.0):
-        raise GlinterpError(f"{name} must be positive and finite, got {value!r}")
-    return value
+    try:
+        number = float(value)
+    except OverflowError:
+        raise GlinterpError(f"{name} must be positive and finite, got an integer of "
+                            f"{len(str(abs(value)))} digits, beyond float64") from None
+    if not (math.isfinite(number) and number > 0.0):
+        raise GlinterpError(f"{name} must be positive and finite, got {number!r}")
+    if number > limit:
+        raise GlinterpError(f"{name} must be at most {limit:.3g}, got {number!r}")
+    return number
 
 
 def _flag(value, name):

@@ -338,12 +338,30 @@ def test_default_duration_is_one_second_per_key_segment(exported):
     ({"duration": math.inf}, glinterp.GlinterpError, r"duration must be positive and finite"),
     ({"duration": [2.0]}, TypeError, r"duration must be a real number, got list"),
     ({"cube_size": 0}, glinterp.GlinterpError, r"cube_size must be positive and finite"),
+    ({"cube_size": 1e300}, glinterp.GlinterpError, r"cube_size must be at most 1e\+38, got 1e\+300"),
+    ({"fps": 10 ** 400}, glinterp.GlinterpError, r"fps must be positive and finite, got an integer of 401 digits, beyond float64"),
+    ({"fps": 1e308}, glinterp.GlinterpError,
+     r"duration 3\.0 s at fps 1e\+308 asks for inf samples per curve, more than the 10,000,000"),
+    ({"fps": 1e300}, glinterp.GlinterpError, r"asks for 3e\+300 samples per curve, more than the 10,000,000"),
+    ({"duration": 1e-50}, glinterp.GlinterpError,
+     r"duration 1e-50 s at fps 60\.0: the 2 sample times are not strictly increasing in float32"),
     ({"keys": 1}, TypeError, r"keys must be True or False, got int"),
     ({"polyline": "no"}, TypeError, r"polyline must be True or False, got str"),
 ])
 def test_bad_options(tmp_path, options, error, match):
     with pytest.raises(error, match=match):
         export_gltf(tmp_path / "out.glb", glinterp.paper_interpolator(), **options)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("method", ["natural", "geodesic"])
+def test_translations_beyond_float32_are_refused_naming_the_interpolator(tmp_path, method):
+    far = np.eye(4)
+    far[0, 3] = 1e39                       # fits float64; glTF's float32 would store inf
+    interp = glinterp.Interpolator(method, keys=[np.eye(4), far])
+    with pytest.raises(glinterp.GlinterpError, match=r"interpolators\[1\]: its poses reach a translation "
+                       r"of 1e\+39, beyond the float32 range \(3\.4e\+38\) glTF stores"):
+        export_gltf(tmp_path / "out.glb", glinterp.paper_interpolator(), interp)
     assert list(tmp_path.iterdir()) == []
 
 
