@@ -227,8 +227,10 @@ def as_metric(W, name="W"):
     with its largest entry in [MIN_METRIC_SCALE, MAX_METRIC_SCALE] = [1e-100, 1e100].
 
     Scaling ``W`` by a positive number changes no projection (the argmin is the
-    same), so the bound costs nothing, and it keeps ``A W`` and its SVD far
-    from overflow and underflow. A fresh copy; None is the identity.
+    same), so the bound costs nothing; with each matrix ``A`` of extreme scale
+    brought near 1 by a power of two first (glinterp/projection.py), it keeps
+    ``A W`` and its SVD far from overflow and underflow. A fresh copy; None is
+    the identity.
     """
     if W is None:
         return np.eye(3)

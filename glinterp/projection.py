@@ -31,6 +31,11 @@ _RANK_TOL = 1e-8
 # calls of the Newton iteration.
 _NEWTON_MIN_BATCH = 64
 
+# A matrix whose largest |entry| lies beyond 2^(+-_EXTREME_EXPONENT) is scaled by a
+# power of two first: A W (W's largest entry lies in [1e-100, 1e100]) and the SVD's
+# margins then stay far from overflow and underflow.
+_EXTREME_EXPONENT = 300
+
 
 def project_so3(A: ArrayLike, W: ArrayLike | None = None) -> np.ndarray:
     """Closest rotation to ``A`` in the metric ``<X, Y>_W = Tr(X^T Y W)``.
@@ -123,7 +128,10 @@ def _project_se3(A, W):
 
 
 def _project_so3(A, W):
-    M = A if W is None or _is_identity(W) else (A.reshape(-1, 3) @ W).reshape(A.shape)
+    identity = W is None or _is_identity(W)
+    # Without a product, a tiny matrix is no danger: only huge ones need looking for.
+    A = _moderated(A, huge_only=identity)
+    M = A if identity else (A.reshape(-1, 3) @ W).reshape(A.shape)
     flat = M.reshape(-1, 3, 3)
     if len(flat) < _NEWTON_MIN_BATCH:
         return _svd_rotations(flat).reshape(M.shape)
@@ -132,6 +140,24 @@ def _project_so3(A, W):
     if rejected.size:
         R[rejected] = _svd_rotations(flat[rejected])
     return R.reshape(M.shape)
+
+
+def _moderated(A, *, huge_only: bool):
+    """``A`` (..., 3, 3) with every matrix whose largest |entry| lies beyond
+    ``2^(+-_EXTREME_EXPONENT)`` multiplied by a power of two into [0.5, 1).
+
+    Exact (a power of two changes no significand), and the closest rotation to
+    ``c A`` is that of ``A`` for any ``c > 0``; the other matrices, the usual case,
+    are untouched, to the bit. With ``huge_only`` one pass over ``A`` finds that
+    none is huge."""
+    if A.size == 0 or (huge_only and not np.abs(A).max() > 2.0 ** _EXTREME_EXPONENT):
+        return A
+    largest = np.abs(A).reshape(A.shape[:-2] + (9,)).max(axis=-1)
+    _, exponent = np.frexp(largest)
+    shift = np.where((np.abs(exponent) > _EXTREME_EXPONENT) & (largest > 0.0), -exponent, 0)
+    if not shift.any():
+        return A
+    return np.ldexp(A, shift[..., None, None])
 
 
 def _svd_rotations(M):

@@ -133,3 +133,19 @@ def test_any_memory_layout_gives_the_contiguous_copys_results(layout, n):
         assert np.isfinite(got).all()
         np.testing.assert_array_equal(got, expected)
         np.testing.assert_allclose(got[..., :3, :3], svd_project_so3(block(copy)[..., :3, :3]), atol=1e-10)
+
+
+@pytest.mark.parametrize("W_scale", [1.0, 1e100, 1e-100])
+@pytest.mark.parametrize("A_scale", [1e300, 1.7e308, 1e-300, 2.0 ** -1000])
+@pytest.mark.parametrize("n", [1, 100])
+def test_extreme_scales_of_A_and_W_give_the_projection_of_the_unscaled_pair(A_scale, W_scale, n):
+    # The closest rotation to c A in the metric c' W is that of A in W, for c, c' > 0: at
+    # any scale the user may give (A W itself would overflow or underflow), no warning.
+    W = random_spd(RNG)
+    A = RNG.normal(size=(n, 3, 3))
+    A[np.linalg.det(A) < 0, :, 0] *= -1
+    A /= np.abs(A).max(axis=(1, 2), keepdims=True)      # largest entry 1: A * A_scale is finite
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = glinterp.project_so3(A * A_scale, W=W / np.abs(W).max() * W_scale)
+    np.testing.assert_allclose(got, glinterp.project_so3(A, W=W), atol=1e-11)
