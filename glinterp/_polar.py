@@ -321,6 +321,16 @@ def _sum_of_squares(X, tmp):
     Explicit ufuncs rather than ``einsum``, which keeps the GIL while it runs.
     """
     np.multiply(X, X, out=tmp)
+    if tmp.shape[-1] == 1:
+        # One matrix's nine squares lie contiguous, and numpy sums those pairwise; for
+        # m >= 2 it adds each matrix's in order (0, 0), (0, 1), ..., (2, 2). The same
+        # order here, so that a matrix's result does not depend on its chunk's size
+        # (the Newton-rejected samples of a compiled rate call are recomputed together).
+        squares = tmp.reshape(9)
+        total = squares[0:1].copy()
+        for e in range(1, 9):
+            total += squares[e:e + 1]
+        return total
     return np.add.reduce(tmp, axis=(0, 1))
 
 

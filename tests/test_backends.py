@@ -435,3 +435,32 @@ def test_closed_min_acceleration_loop_agrees_between_backends():
     curve = MinAccelerationCurve(times, glinterp.PAPER_MATRICES, period=float(times[-1]) + 0.4)
     t = np.concatenate([np.linspace(*curve.domain, 2001), np.linspace(-3.0, 5.0, 999)])   # wraps
     assert_backends_agree(curve, t)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_rates_of_newton_rejected_samples_do_not_depend_on_the_call(order):
+    # Where the curve comes near the projection's singular set, the compiled kernels'
+    # Newton iteration rejects some samples that the numpy path's accepts (these keys:
+    # 32 of 200,001 over the domain [0, 1]), and the kernels recompute those together by the
+    # numpy path: whatever their number (the call's, each worker's piece's), every
+    # sample must get the bits it gets alone.
+    rng = np.random.default_rng(2)
+    keys = np.tile(np.eye(4), (12, 1, 1))
+    keys[:, :3, :3] = Rotation.from_rotvec(rng.normal(size=(12, 3)) * 2.0).as_matrix()
+    keys[:, :3, 3] = rng.normal(size=(12, 3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", glinterp.ProjectionWarning)
+        interp = glinterp.Interpolator("natural", keys=keys)
+        # Around the curve's one singular interval, [0.4071, 0.4104], where those 32 lie
+        # (in 3 of them the bits differed before numpy's one-matrix sums were fixed).
+        (interval,) = interp.singular_intervals
+        assert 0.4065 < interval.start < interval.stop < 0.411
+        t = np.random.default_rng(order).permutation(np.linspace(0.4065, 0.411, 2000))
+        for backend in BACKENDS:
+            whole = under(backend, interp, t, order=order)
+            assert np.isfinite(whole).all()
+            for workers in (2, 3):
+                assert np.array_equal(under(backend, interp, t, order=order, workers=workers), whole)
+            if backend == "numba":        # each sample on its own (the numpy path's rates come from runs)
+                alone = np.concatenate([under(backend, interp, t[i:i + 1], order=order) for i in range(t.size)])
+                assert np.array_equal(alone, whole)

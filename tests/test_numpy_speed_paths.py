@@ -79,6 +79,19 @@ def test_a_matrix_result_does_not_depend_on_its_neighbours():
     np.testing.assert_allclose(together[1::2], svd_project_so3(slow), atol=1e-12, rtol=0)
 
 
+def test_a_matrix_alone_gets_the_bits_it_gets_in_a_batch():
+    # A chunk of one matrix is the case where numpy reduces differently (its nine
+    # squares are contiguous): the compiled rate kernels' rejected samples are recomputed
+    # here together, so with a chunk of any size, and must not depend on how many.
+    rng = np.random.default_rng(46)
+    A = with_singular_values(rng.uniform(0.05, 5.0, (200, 3)), 47)
+    ok, together, _ = newton(A)
+    for i in range(len(A)):
+        ok_alone, alone, _ = newton(A[i:i + 1])
+        assert ok_alone[0] == ok[i]
+        assert np.array_equal(alone[0], together[i]), i
+
+
 def test_rejected_matrices_stay_rejected_and_the_others_exact():
     rng = np.random.default_rng(46)
     good = with_singular_values(rng.uniform(0.5, 2.0, (30, 3)), 47)
