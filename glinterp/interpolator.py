@@ -939,8 +939,8 @@ class Interpolator:
             ``kind`` not a str.
         GlinterpError
             An unknown ``kind``; fewer keys than the method needs (at least
-            2); a curve through the singular set, where the integral
-            diverges.
+            2; a single key is a constant curve, whose cost is 0); a curve
+            through the singular set, where the integral diverges.
 
         Notes
         -----
@@ -963,6 +963,8 @@ class Interpolator:
                             f"got {type(kind).__name__} {kind!r}")
         if kind not in COST_KINDS:
             raise GlinterpError(f"kind must be one of {', '.join(map(repr, COST_KINDS))}, got {kind!r}")
+        if len(self._keys) == 1:
+            return Cost(0.0, 0.0)          # a constant curve, every method: no rate is ever non-zero
         needed = max(2, MIN_KEYS[self.method])
         if len(self._keys) < needed:
             raise GlinterpError(f"cost() of method {self.method!r} needs at least {needed} keys, "

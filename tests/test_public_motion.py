@@ -402,9 +402,9 @@ def test_bad_order_frame_kind_t_and_too_few_keys():
             interp(bad, order=1)
     with pytest.raises(GlinterpError, match="t must lie in the curve's range"):
         interp(1.5, order=2)
-    one = Interpolator(keys=[np.eye(4)])
-    with pytest.raises(GlinterpError, match="cost\\(\\) of method 'natural' needs at least 2 keys, got 1"):
-        one.cost()
+    none = Interpolator()
+    with pytest.raises(GlinterpError, match="cost\\(\\) of method 'natural' needs at least 2 keys, got 0"):
+        none.cost()
     three = Interpolator("cardinal", keys=np.stack([np.eye(4)] * 3))
     with pytest.raises(GlinterpError, match="cost\\(\\) of method 'cardinal' needs at least 4 keys, got 3"):
         three.cost()

@@ -165,3 +165,6 @@ def test_velocities_and_accelerations_of_a_single_key_are_zero(method, inverse):
             assert rates.shape == (3, 6) and not rates.any()
             sampled = interp.sample(4, order=order, frame=frame)
             assert sampled.shape == (4, 6) and not sampled.any()
+    # So is every cost of the constant curve (those of a motion need 2 keys or more).
+    for kind in ("acceleration", "distance", "jerk"):
+        assert interp.cost(kind) == glinterp.Cost(0.0, 0.0)
