@@ -8,7 +8,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
-from ._checks import as_count, as_flag, as_float_array, as_gl_dtype, as_metric, as_point3, as_scalar, as_times
+from ._checks import (MIN_SPACING, MIN_SPACING_RATIO, as_count, as_flag, as_float_array, as_gl_dtype, as_metric,
+                      as_point3, as_scalar, as_times)
 from .constant import ConstantCurve
 from .backends import backend
 from .curve_derivatives import RATE_CHUNK, jet_rates, projected_jet
@@ -1212,9 +1213,16 @@ class Interpolator:
         """Where a closed loop is back at key 0: ``period`` with key times, else 1."""
         if self._times[0] is None:
             return 1.0
-        if not self._period > times[-1]:
-            raise GlinterpError(f"period must be after the last key time {float(times[-1])!r}, "
+        last = float(times[-1])
+        if not self._period > last:
+            raise GlinterpError(f"period must be after the last key time {last!r}, "
                                 f"got {self._period!r}: it is the time at which the loop is back at key 0")
+        # The loop's return to key 0 is spaced like one more key time.
+        smallest = max(MIN_SPACING, MIN_SPACING_RATIO * (self._period - float(times[0])))
+        if self._period - last < smallest:
+            raise GlinterpError(f"period must be at least {smallest:.3g} after the last key time {last!r}, as "
+                                f"key times are spaced (it is when the loop is back at key 0), got "
+                                f"{self._period!r}, {self._period - last:.3g} after it")
         as_times(np.append(times, self._period), "period")
         return self._period
 
@@ -1239,6 +1247,8 @@ class Interpolator:
             raise GlinterpError("period is missing: a closed loop whose keys have times needs period=, "
                                 f"the time after the last key ({self._times[-1]!r}) at which it is back "
                                 "at the first key")
+        if self._times[0] is not None:
+            self._loop_end(np.array(self._times))        # now, not at the first evaluation
 
     def _curve_of(self, times, keys, period=None):
         """The method's SE(3) curve of ``keys`` (closed at ``period`` if given);

@@ -303,13 +303,15 @@ def test_period_against_the_key_times():
     times = [0.0, 1.0, 2.0]
     with pytest.raises(GlinterpError, match=r"period is missing: a closed loop whose keys have times needs period="):
         Interpolator("natural", keys=keys, times=times, closed=True)
-    for period in (2.0, 1.5, 1e-3):
+    for period in (2.0, 1.5, 1e-3):            # refused when given, not at the first evaluation
         with pytest.raises(GlinterpError, match=r"period must be after the last key time 2\.0"):
-            Interpolator("natural", keys=keys, times=times, closed=True, period=period).sample(3)
+            Interpolator("natural", keys=keys, times=times, closed=True, period=period)
     with pytest.raises(GlinterpError, match=r"period=3\.0 was given but the keys have no times"):
         Interpolator("natural", keys=keys, closed=True, period=3.0)
-    with pytest.raises(GlinterpError, match=r"period: "):     # a closing spacing splines cannot represent
-        Interpolator("natural", keys=keys, times=times, closed=True, period=2.0 + 1e-13).sample(3)
+    # A closing spacing splines cannot represent, said as such (not as a gap between keys 2 and 3).
+    with pytest.raises(GlinterpError, match=r"period must be at least 2e-12 after the last key time 2\.0, as key "
+                       r"times are spaced \(it is when the loop is back at key 0\), got 2\.0000000000001, 9\.99e-14 after it"):
+        Interpolator("natural", keys=keys, times=times, closed=True, period=2.0 + 1e-13)
 
 
 def test_period_is_checked_against_keys_added_later():
