@@ -25,13 +25,14 @@ Modules, one concept each:
 - :mod:`glinterp.paper`: the paper's example keyframes
 - :mod:`glinterp.gl`: module-level drop-in calls on a current interpolator, for
   PyOpenGL-style programs (import it explicitly: ``from glinterp.gl import *``)
-- :mod:`glinterp.errors`: :class:`GlinterpError`, :class:`SingularSetError`, :class:`ProjectionWarning`
+- :mod:`glinterp.errors`: :class:`GlinterpError`, :class:`SingularSetError`,
+  :class:`CostConvergenceError`, :class:`ProjectionWarning`
 - :mod:`glinterp.keyframes`: keyframe files (JSON), also as ``Interpolator.save``/``load``
 - :mod:`glinterp.gltf`: :func:`export_gltf` (needs the ``gltf`` extra when called)
 """
 
 from .backends import backend
-from .errors import GlinterpError, ProjectionWarning, SingularSetError
+from .errors import CostConvergenceError, GlinterpError, ProjectionWarning, SingularSetError
 from .glmatrix import from_gl, look_at, rotation, to_gl, translation
 from .gltf import export_gltf
 from .interpolator import METHODS, Interpolator
@@ -50,7 +51,7 @@ __all__ = [
     "project_so3", "project_se3",
     "translation", "rotation", "look_at", "to_gl", "from_gl",
     "PAPER_KEYS", "PAPER_MATRICES", "paper_interpolator",
-    "GlinterpError", "SingularSetError", "ProjectionWarning",
+    "GlinterpError", "SingularSetError", "CostConvergenceError", "ProjectionWarning",
     "export_gltf", "keyframes",
     "backend",
     "show",

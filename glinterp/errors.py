@@ -7,7 +7,7 @@ wrong *type* (a string for a number, a non-bool flag) is a :class:`TypeError`
 instead, as in Python itself.
 """
 
-__all__ = ["GlinterpError", "SingularSetError", "ProjectionWarning"]
+__all__ = ["GlinterpError", "SingularSetError", "CostConvergenceError", "ProjectionWarning"]
 
 
 class GlinterpError(ValueError):
@@ -48,6 +48,25 @@ class SingularSetError(GlinterpError):
     ...         print(str(error).split(":")[0])
     the derivative at t = 0.5 does not exist
     """
+
+
+class CostConvergenceError(GlinterpError):
+    """A cost integral that does not converge: the motion's derivatives are
+    unbounded near ``t`` (its attribute, in the integral's own time), e.g.
+    where a projected curve passes through the projection's singular set.
+
+    Examples
+    --------
+    >>> from glinterp import CostConvergenceError, GlinterpError
+    >>> issubclass(CostConvergenceError, GlinterpError)
+    True
+    >>> CostConvergenceError("the cost integral does not converge", t=0.5).t
+    0.5
+    """
+
+    def __init__(self, message: str, *, t: float):
+        super().__init__(message)
+        self.t = t
 
 
 class ProjectionWarning(UserWarning):

@@ -13,7 +13,7 @@ from ._checks import (MIN_SPACING, MIN_SPACING_RATIO, as_count, as_flag, as_floa
 from .constant import ConstantCurve
 from .backends import backend
 from .curve_derivatives import RATE_CHUNK, jet_rates, projected_jet
-from .errors import GlinterpError, ProjectionWarning, SingularSetError
+from .errors import CostConvergenceError, GlinterpError, ProjectionWarning, SingularSetError
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
 from .lie import inverse
@@ -991,9 +991,15 @@ class Interpolator:
                 for M in jet:
                     M[:, :3, 3] *= shrink
             return jet
+        # The curve is evaluated at start + span u: the rounding of that time, in units of u.
+        resolution = float(np.spacing(max(abs(curve.breaks[0]), abs(curve.breaks[-1])))) / span
         # An overflow on the way is the clear error below, not numpy's warning.
         with np.errstate(over="ignore", invalid="ignore"):
-            unit = motion_cost(unit_derivatives, (curve.breaks - start) / span, kind=kind)
+            try:
+                unit = motion_cost(unit_derivatives, (curve.breaks - start) / span, kind=kind,
+                                   resolution=resolution)
+            except CostConvergenceError as error:
+                raise self._cost_divergence(kind, start + span * error.t) from None
             # numpy's power, not Python's: an overflow is inf (the error below), not OverflowError;
             # and a zero cost stays zero however far the key times scale it.
             scale = np.float64(span) ** (1 - order * power)
@@ -1003,6 +1009,14 @@ class Interpolator:
             raise GlinterpError(f"the {kind} cost overflows float64 (key times spanning {span:g}, "
                                 f"translations up to {biggest:.3g})")
         return result
+
+    def _cost_divergence(self, kind, t):
+        """The error of a cost integral that does not converge near ``t`` (the user's time)."""
+        where = (" (a projected curve passing through or near the projection's singular set: see "
+                 "interp.singular_intervals)" if self.method in PROJECTED_METHODS else "")
+        return CostConvergenceError(f"the {kind} cost integral does not converge: the motion's derivatives "
+                                    f"are unbounded near t = {t:.9g}{where}; add a key there or use "
+                                    "another method", t=t)
 
     @property
     def singular_intervals(self) -> tuple:

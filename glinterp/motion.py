@@ -19,7 +19,7 @@ from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
-from .errors import GlinterpError
+from .errors import CostConvergenceError, GlinterpError, SingularSetError
 
 __all__ = ["angular_jet", "inverse_jet", "Cost", "cost", "COST_KINDS", "FRAMES"]
 
@@ -177,10 +177,14 @@ _MAX_LEVELS = 60
 _MAX_INTERVALS = 1 << 14
 _RTOL = 1e-11
 _FLOOR = 1e-13
+# A piece of length h whose integrand is sampled at times rounded by r moves by about
+# (a few) r / h of its integral: that much disagreement is rounding, not a lack of
+# subdivision (key times with a large offset, e.g. Unix timestamps, make r large).
+_JITTER = 10.0
 
 
 def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceleration",
-         frame: str = "body") -> Cost:
+         frame: str = "body", resolution: float | None = None) -> Cost:
     """The cost functional of a rigid motion, by adaptive Gauss-Legendre quadrature.
 
     Parameters
@@ -200,6 +204,12 @@ def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceler
     frame : {"body", "world"}
         Frame of ``omega`` for the jerk (the other kinds are the same in both
         frames). Default the body frame, the paper's left-invariant field.
+    resolution : float, optional
+        How finely ``derivatives`` resolves its ``t``: the rounding of the times
+        it evaluates at. Default ``np.spacing`` of the largest ``|breaks|``;
+        larger when ``derivatives`` maps ``t`` onto a time of its own (a piece of
+        length ``h`` is then accepted to ``10 * resolution / h`` of its integral,
+        the most its sampling can tell apart).
 
     Returns
     -------
@@ -211,9 +221,11 @@ def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceler
     Raises
     ------
     GlinterpError
-        On an unknown ``kind``, fewer than two breaks, or if the quadrature
-        does not converge (the motion passes through a point where its
-        derivative is unbounded, e.g. the singular set of a projection).
+        On an unknown ``kind``, fewer than two breaks, or a bad ``resolution``.
+    CostConvergenceError
+        If the quadrature does not converge (the motion passes through a point
+        where its derivative is unbounded, e.g. the singular set of a
+        projection); its ``t`` says where.
 
     Notes
     -----
@@ -259,42 +271,65 @@ def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceler
     breaks = np.asarray(breaks, dtype=np.float64)
     if breaks.ndim != 1 or breaks.size < 2 or not np.all(np.diff(breaks) > 0):
         raise GlinterpError(f"breaks must be at least 2 strictly increasing times, got {breaks!r}")
+    if resolution is None:
+        resolution = float(np.spacing(np.abs(breaks[[0, -1]]).max()))
+    elif not (isinstance(resolution, (int, float)) and 0.0 <= resolution < np.inf):
+        raise GlinterpError(f"resolution must be a finite number >= 0, got {resolution!r}")
     order = COST_KINDS[kind]
 
     def integrand(t):
         jet = derivatives(t, order)
         rates = angular_jet(jet, frame=frame)[order - 1]
-        # The size of the derivative itself, whose rounding (~1e-16 of it) is the
-        # noise floor of the integrand: the tolerance never asks for less.
-        size = np.einsum("nij,nij->n", jet[order], jet[order])
+        # The sizes of the derivative itself, rotation block and translation apart, whose
+        # rounding (~1e-16 of them) is the noise floor of each part of the integrand: the
+        # tolerance never asks for less (and a large translation loosens no rotation).
+        block = jet[order][:, :3, :3]
+        column = jet[order][:, :3, 3]
+        sizes = (np.einsum("nij,nij->n", block, block), np.einsum("ni,ni->n", column, column))
         if kind == "distance":
             return (np.linalg.norm(rates[:, :3], axis=-1), np.linalg.norm(rates[:, 3:], axis=-1),
-                    np.sqrt(size))
+                    np.sqrt(sizes[0]), np.sqrt(sizes[1]))
         return (np.einsum("ni,ni->n", rates[:, :3], rates[:, :3]),
-                np.einsum("ni,ni->n", rates[:, 3:], rates[:, 3:]), size)
+                np.einsum("ni,ni->n", rates[:, 3:], rates[:, 3:])) + sizes
 
-    return Cost(*_adaptive_quadrature(integrand, breaks))
+    return Cost(*_adaptive_quadrature(integrand, breaks, resolution))
 
 
 def _gauss_legendre(integrand, a, b):
-    """10-point rule on each [a_i, b_i] and on both halves: (coarse (3, m), fine (3, m))."""
+    """10-point rule on each [a_i, b_i] and on both halves: (coarse (4, m), fine (4, m))."""
     mid = 0.5 * (a + b)
     lo = np.concatenate([a, a, mid])
     hi = np.concatenate([b, mid, b])
     half = 0.5 * (hi - lo)
     t = ((lo + hi) * 0.5)[:, None] + half[:, None] * _GL_NODES[None, :]
-    values = np.stack(integrand(t.reshape(-1)))                       # (3, 3m * 10)
-    sums = values.reshape(3, -1, _GL_NODES.size) @ _GL_WEIGHTS * half  # (3, 3m)
+    values = np.stack(integrand(t.reshape(-1)))                       # (4, 3m * 10)
+    sums = values.reshape(values.shape[0], -1, _GL_NODES.size) @ _GL_WEIGHTS * half  # (4, 3m)
     m = a.size
     return sums[:, :m], sums[:, m:2 * m] + sums[:, 2 * m:]
 
 
-def _adaptive_quadrature(integrand, breaks):
+def _first_raising(integrand, a, b):
+    """The first of the pieces ``[a_i, b_i]`` whose nodes raise SingularSetError, as
+    one-piece arrays: found by halving (each node's integrand is its own)."""
+    lo, hi = 0, a.size
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        try:
+            _gauss_legendre(integrand, a[lo:mid], b[lo:mid])
+        except SingularSetError:
+            hi = mid
+        else:
+            lo = mid
+    return a[lo:lo + 1], b[lo:lo + 1]
+
+
+def _adaptive_quadrature(integrand, breaks, resolution):
     """Integrals of the first two components of ``integrand`` over [breaks[0], breaks[-1]].
 
-    The third component is the size of the derivative the integrand is made
-    of; ``_FLOOR`` times its integral is an absolute tolerance below which the
-    integrand's own rounding makes more subdivision pointless.
+    The third and fourth components are the sizes of the derivatives the first
+    two are made of; ``_FLOOR`` times their integrals are absolute tolerances
+    below which the integrand's own rounding makes more subdivision pointless,
+    as is a disagreement of ``_JITTER * resolution / h`` on a piece of length h.
     """
     span = breaks[-1] - breaks[0]
     a, b = breaks[:-1], breaks[1:]
@@ -303,14 +338,19 @@ def _adaptive_quadrature(integrand, breaks):
     for _ in range(_MAX_LEVELS):
         if a.size > _MAX_INTERVALS:
             break
-        coarse, fine = _gauss_legendre(integrand, a, b)
+        try:
+            coarse, fine = _gauss_legendre(integrand, a, b)
+        except SingularSetError:      # a node right on it: no derivative there at all
+            a, b = _first_raising(integrand, a, b)
+            break
         if not np.all(np.isfinite(fine)):
             break
         if floor is None:
-            floor = _FLOOR * np.abs(fine[2]).sum()
+            floor = _FLOOR * np.abs(fine[2:]).sum(axis=1)[:, None]
         # The integrands are non-negative, so a relative error of _RTOL on every
         # accepted piece is at most _RTOL of the total.
-        allowed = _RTOL * np.abs(fine[:2]) + floor * ((b - a) / span)[None, :]
+        allowed = ((_RTOL + _JITTER * resolution / (b - a))[None, :] * np.abs(fine[:2])
+                   + floor * ((b - a) / span)[None, :])
         done = np.all(np.abs(fine[:2] - coarse[:2]) <= allowed, axis=0)
         accepted += fine[:2, done].sum(axis=1)
         if done.all():
@@ -320,8 +360,8 @@ def _adaptive_quadrature(integrand, breaks):
         a, b = np.concatenate([a, mid]), np.concatenate([mid, b])
         order = np.argsort(a)
         a, b = a[order], b[order]
-    where = 0.5 * (a[0] + b[0]) if a.size else breaks[0]
-    raise GlinterpError(
+    where = float(0.5 * (a[0] + b[0]) if a.size else breaks[0])
+    raise CostConvergenceError(
         "the cost integral does not converge: the motion's derivatives are unbounded near "
         f"t = {where:.9g} (a projected curve passing through its singular set); "
-        "add a key there or use another method")
+        "add a key there or use another method", t=where)

@@ -394,8 +394,9 @@ def test_cost_through_the_singular_set_is_an_error():
     interp = Interpolator("natural", keys=keys)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", glinterp.ProjectionWarning)
-        with pytest.raises(GlinterpError, match="does not converge|singular set"):
+        with pytest.raises(glinterp.CostConvergenceError, match="does not converge") as caught:
             cost(pose_derivatives(interp), interp.times)
+    assert caught.value.t == pytest.approx(0.5, abs=1e-3)      # the midpoint, rank-deficient
 
 
 def test_bad_cost_and_frame_arguments():
@@ -410,6 +411,9 @@ def test_bad_cost_and_frame_arguments():
         cost(derivatives, [0.0])
     with pytest.raises(GlinterpError, match="breaks must be at least 2 strictly increasing"):
         cost(derivatives, [0.0, 0.0])
+    for resolution in (-1.0, float("inf"), float("nan"), "1e-9"):
+        with pytest.raises(GlinterpError, match=r"resolution must be a finite number >= 0, got"):
+            cost(derivatives, [0.0, 1.0], resolution=resolution)
     with pytest.raises(TypeError, match="frame must be a str"):
         angular_jet(derivatives(np.array([0.5]), 1), frame=None)
     with pytest.raises(GlinterpError, match="jet must hold 2 to 4 arrays"):

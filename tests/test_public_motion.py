@@ -457,6 +457,38 @@ def test_geodesic_closed_form_rates_equal_its_jets(inverse, frame):
 
 
 @pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("offset", [1e6, 1.7e9])
+def test_cost_of_key_times_far_from_zero_is_the_cost_of_the_same_spacing_at_zero(method, offset):
+    # Unix timestamps: the curve is sampled at times rounded to ~offset * 1.1e-16, which
+    # bounds how exactly any integral over it can be told apart, to ~1e-7 here at 1.7e9.
+    keys = random_walk_keys(np.random.default_rng(5), 6, 70.0)
+    unit = Interpolator(method, keys=keys)
+    shifted = Interpolator(method, keys=keys, times=unit.times + offset)
+    for kind in ("distance", "acceleration", "jerk"):
+        cost, reference = shifted.cost(kind), unit.cost(kind)
+        assert cost.rotation == pytest.approx(reference.rotation, rel=offset * 1e-15, abs=1e-9)
+        assert cost.translation == pytest.approx(reference.translation, rel=offset * 1e-15, abs=1e-9)
+
+
+def test_the_rotation_cost_does_not_depend_on_the_translations():
+    keys = glinterp.paper_interpolator().keys
+    far = keys.copy()
+    far[:, :3, 3] *= 1e6
+    assert Interpolator("natural", keys=far).cost().rotation == pytest.approx(
+        Interpolator("natural", keys=keys).cost().rotation, rel=1e-12)
+
+
+def test_a_cost_through_the_singular_set_names_the_users_time():
+    interp = Interpolator("natural", keys=two_keys(180.0), times=[10.0, 12.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ProjectionWarning)
+        with pytest.raises(glinterp.CostConvergenceError, match=r"the acceleration cost integral does not "
+                           r"converge: the motion's derivatives are unbounded near t = 11 .*singular set") as caught:
+            interp.cost()
+    assert caught.value.t == pytest.approx(11.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("scale", [1e-90, 1e-3, 1e3, 1e90])
 def test_derivatives_and_cost_scale_with_the_key_times(method, scale):
     # t -> scale t: poses unchanged, order k divided by scale^k, cost (14) by scale^3.
