@@ -195,6 +195,10 @@ def loads(text: str, *, source: str = "<string>") -> Interpolator:
                             f"{exc.msg}") from None
     except GlinterpError as exc:
         raise GlinterpError(f"{source}: {exc}") from None
+    except RecursionError:
+        raise GlinterpError(f"{source}: malformed keyframe file: JSON nested too deeply to read") from None
+    except ValueError as exc:           # e.g. an integer of more digits than Python converts
+        raise GlinterpError(f"{source}: malformed keyframe file: {exc}") from None
     try:
         return _interpolator(document)
     except GlinterpError as exc:

@@ -161,6 +161,13 @@ def test_bad_fields(tmp_path, changes, match):
     rejected(paper_document(**changes), match, tmp_path)
 
 
+def test_hostile_json_is_a_clear_error_naming_the_file(tmp_path):
+    # What json itself cannot read: nesting beyond the interpreter's recursion limit, an
+    # integer beyond Python's conversion limit (4,300 digits).
+    rejected("[" * 100000 + "]" * 100000, r"bad\.json: malformed keyframe file: JSON nested too deeply", tmp_path)
+    rejected('{"version": 1' + "0" * 5000 + "}", r"bad\.json: malformed keyframe file: .*digits", tmp_path)
+
+
 def test_bad_keys(tmp_path):
     keys = paper_document()["keys"]
     rejected(paper_document(keys=keys[:2] + [keys[2][:3]] + keys[3:]),
