@@ -522,7 +522,7 @@ def inputdata(M: ArrayLike, *, time: float | None = None, project: bool = False,
     _target(interp).inputdata(M, time=time, project=project)
 
 
-def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64,
+def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64, workers: int = 1,
                        interp: Interpolator | None = None) -> np.ndarray:
     """``n`` samples of the current interpolator, shape (n, 16), column-major:
     row k is ready for ``glLoadMatrixd``/``glMultMatrixd`` or a uniform
@@ -532,6 +532,8 @@ def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64,
     ----------
     n : int
     dtype : {numpy.float64, numpy.float32}
+    workers : int
+        Threads (-1: every core), as :meth:`glinterp.Interpolator.getGLInterpolation`.
     interp : Interpolator, optional
         Act on this interpolator instead of the current one (then none
         needs to be current); a TypeError if it is not an Interpolator.
@@ -554,7 +556,7 @@ def getGLInterpolation(n: int, *, dtype: DTypeLike = np.float64,
     >>> gl.getGLInterpolation(11).shape
     (11, 16)
     """
-    return _target(interp).getGLInterpolation(n, dtype=dtype)
+    return _target(interp).getGLInterpolation(n, dtype=dtype, workers=workers)
 
 
 def column_major(t: float, dtype: DTypeLike = np.float32, *,

@@ -19,6 +19,7 @@ from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
+from ._checks import as_float_array
 from .errors import CostConvergenceError, GlinterpError, SingularSetError
 
 __all__ = ["angular_jet", "inverse_jet", "Cost", "cost", "COST_KINDS", "FRAMES"]
@@ -60,6 +61,13 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
         Entry ``k - 1`` is ``[omega^(k-1), p^(k)]``, for ``k = 1 .. len(jet) - 1``:
         ``[omega, v]``, ``[d omega/dt, d2p/dt2]``, ``[d2 omega/dt2, d3p/dt3]``.
 
+    Raises
+    ------
+    TypeError
+        ``jet`` not a sequence of arrays, or entries that are not real numbers.
+    GlinterpError
+        Not 2 to 4 arrays of one shape (n, 4, 4), or entries not finite.
+
     Notes
     -----
     World: ``omega = vee(R' R^T)``, ``omega' = vee(R'' R^T)`` (``R' R'^T`` is
@@ -78,10 +86,9 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
     [[0.0, 0.0, 2.0, 5.0, 0.0, 0.0]]
     """
     _check_frame(frame)
-    if not 2 <= len(jet) <= 4:
-        raise GlinterpError(f"jet must hold 2 to 4 arrays [M, M', ...], got {len(jet)}")
-    R = [np.asarray(m)[:, :3, :3] for m in jet]
-    p = [np.asarray(m)[:, :3, 3] for m in jet]
+    jet = _checked_jet(jet, 2)
+    R = [m[:, :3, :3] for m in jet]
+    p = [m[:, :3, 3] for m in jet]
     if frame == "world":
         Rt = np.swapaxes(R[0], -1, -2)
         products = [R[1] @ Rt]
@@ -97,6 +104,20 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
         if len(jet) > 3:
             products.append(Rt @ R[3] + np.swapaxes(R[1], -1, -2) @ R[2])
     return [np.concatenate([_vee_skew_part(X), v], axis=-1) for X, v in zip(products, p[1:])]
+
+
+def _checked_jet(jet, least):
+    """``jet`` as ``least`` to 4 finite float64 arrays of one shape (n, 4, 4), or the
+    error that says what is wrong."""
+    if isinstance(jet, np.ndarray) or not isinstance(jet, Sequence):
+        raise TypeError(f"jet must be a sequence of arrays [M, M', ...], each (n, 4, 4), got {type(jet).__name__}")
+    if not least <= len(jet) <= 4:
+        raise GlinterpError(f"jet must hold {least} to 4 arrays [M, M', ...], got {len(jet)}")
+    arrays = [as_float_array(m, f"jet[{k}]", (4, 4)) for k, m in enumerate(jet)]
+    shape = arrays[0].shape
+    if len(shape) != 3 or any(m.shape != shape for m in arrays):
+        raise GlinterpError(f"jet must hold arrays of one shape (n, 4, 4), got shapes {[m.shape for m in arrays]}")
+    return arrays
 
 
 def inverse_jet(jet: Sequence[np.ndarray]) -> list:
@@ -116,6 +137,11 @@ def inverse_jet(jet: Sequence[np.ndarray]) -> list:
         (differentiating ``M N = I``). ``M`` itself is the rigid inverse
         ``[[R^T, -R^T p], [0, 1]]``.
 
+    Raises
+    ------
+    TypeError, GlinterpError
+        As :func:`angular_jet` (one to four arrays).
+
     Examples
     --------
     >>> import numpy as np
@@ -125,14 +151,15 @@ def inverse_jet(jet: Sequence[np.ndarray]) -> list:
     >>> float(inverse_jet([N, dN])[1][0, 0, 3])
     -1.0
     """
-    N = np.asarray(jet[0])
+    jet = _checked_jet(jet, 1)
+    N = jet[0]
     Rt = np.swapaxes(N[:, :3, :3], -1, -2)
     M = np.zeros(N.shape)
     M[:, :3, :3] = Rt
     M[:, :3, 3] = -np.einsum("nij,nj->ni", Rt, N[:, :3, 3])
     M[:, 3, 3] = 1.0
     out = [M]
-    X = [None] + [np.asarray(x) for x in jet[1:]]
+    X = [None] + list(jet[1:])
     if len(jet) > 1:
         MX1 = M @ X[1]
         out.append(-(MX1 @ M))
@@ -220,8 +247,11 @@ def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceler
 
     Raises
     ------
+    TypeError
+        ``breaks`` not real numbers.
     GlinterpError
-        On an unknown ``kind``, fewer than two breaks, or a bad ``resolution``.
+        On an unknown ``kind``, fewer than two breaks or ones not finite, or a
+        bad ``resolution``.
     CostConvergenceError
         If the quadrature does not converge (the motion passes through a point
         where its derivative is unbounded, e.g. the singular set of a
@@ -268,7 +298,7 @@ def cost(derivatives: Callable, breaks: Sequence[float], *, kind: str = "acceler
     if kind not in COST_KINDS:
         raise GlinterpError(f"kind must be one of {', '.join(map(repr, COST_KINDS))}, got {kind!r}")
     _check_frame(frame)
-    breaks = np.asarray(breaks, dtype=np.float64)
+    breaks = as_float_array(breaks, "breaks")
     if breaks.ndim != 1 or breaks.size < 2 or not np.all(np.diff(breaks) > 0):
         raise GlinterpError(f"breaks must be at least 2 strictly increasing times, got {breaks!r}")
     if resolution is None:

@@ -37,8 +37,10 @@ def rotation_to_quaternion(R: "np.typing.ArrayLike") -> np.ndarray:
 
     Raises
     ------
+    TypeError
+        ``R`` is not numeric.
     GlinterpError
-        ``R`` is not numeric, not finite or not of shape (..., 3, 3).
+        ``R`` is not finite or not of shape (..., 3, 3).
 
     References
     ----------

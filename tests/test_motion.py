@@ -486,3 +486,29 @@ def test_ppoly_projected_jet_equals_the_generic_jet_to_order_3(count):
     fast = ppoly_projected_jet(spline.x, ppoly_rate_table(spline.c, W), t, 3)
     for a, b in zip(generic, fast):
         assert np.abs(a - b).max() <= 1e-11 * max(1.0, np.abs(a).max())
+
+
+def test_bad_jets_and_breaks_are_clear_errors():
+    M = np.eye(4)[None]
+    for function, least in ((angular_jet, 2), (inverse_jet, 1)):
+        with pytest.raises(TypeError, match=r"jet must be a sequence of arrays \[M, M', \.\.\.\], each \(n, 4, 4\), "
+                           r"got ndarray"):
+            function(np.stack([M, M]))
+        with pytest.raises(GlinterpError, match=rf"jet must hold {least} to 4 arrays \[M, M', \.\.\.\], got 0"):
+            function([])
+        with pytest.raises(GlinterpError, match=r"jet\[1\] must have shape \(\.\.\., 4, 4\), got shape \(1, 3, 3\)"):
+            function([M, np.zeros((1, 3, 3))])
+        with pytest.raises(GlinterpError, match=r"jet must hold arrays of one shape \(n, 4, 4\), got shapes "
+                           r"\[\(1, 4, 4\), \(2, 4, 4\)\]"):
+            function([M, np.zeros((2, 4, 4))])
+        with pytest.raises(GlinterpError, match=r"jet must hold arrays of one shape \(n, 4, 4\)"):
+            function([np.eye(4), np.zeros((4, 4))])
+        bad = np.zeros((1, 4, 4))
+        bad[0, 0, 3] = np.nan
+        with pytest.raises(GlinterpError, match=r"jet\[1\].*(finite|NaN)"):
+            function([M, bad])
+    derivatives = quadratic_turn(1.0, [0, 0, 1], np.zeros(3))
+    with pytest.raises(TypeError, match=r"breaks"):
+        cost(derivatives, ["0", "1"])
+    with pytest.raises(GlinterpError, match=r"breaks.*(finite|inf)"):
+        cost(derivatives, [0.0, np.inf])
