@@ -940,8 +940,10 @@ class Interpolator:
             ``kind`` not a str.
         GlinterpError
             An unknown ``kind``; fewer keys than the method needs (at least
-            2; a single key is a constant curve, whose cost is 0); a curve
-            through the singular set, where the integral diverges.
+            2; a single key is a constant curve, whose cost is 0).
+        CostConvergenceError
+            A curve through the singular set, where the integral diverges
+            (its ``t`` says where, in the key times).
 
         Notes
         -----
