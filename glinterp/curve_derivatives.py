@@ -592,8 +592,9 @@ def jet_rates(derivatives, t: np.ndarray, order: int, frame: str, inverse: bool,
         stop = min(start + RATE_CHUNK, t.size)
         jet = derivatives(t[start:stop], order)
         if inverse:
-            jet = inverse_jet(jet)
-        for target, rates in zip(out, angular_jet(jet, frame=frame)):
+            jet = inverse_jet(jet, check=False)
+        # Unchecked: the caller checks the rates (glinterp/interpolator.py names the t of an overflow).
+        for target, rates in zip(out, angular_jet(jet, frame=frame, check=False)):
             target[start:stop] = rates
     return out
 

@@ -1387,7 +1387,7 @@ class _InverseCurve(SE3Curve):
 
     def derivatives(self, t, order):
         """The jet of the inverse poses (:func:`glinterp.motion.inverse_jet`)."""
-        return inverse_jet(self._curve.derivatives(t, order))
+        return inverse_jet(self._curve.derivatives(t, order), check=False)
 
     def rates(self, t, order, *, frame, out=None):
         """The inverse motion's rates (into ``out`` if given): the inner fast path with

@@ -19,7 +19,7 @@ from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 
-from ._checks import as_float_array
+from ._checks import as_float_array, as_real_array
 from .errors import CostConvergenceError, GlinterpError, SingularSetError
 
 __all__ = ["angular_jet", "inverse_jet", "Cost", "cost", "COST_KINDS", "FRAMES"]
@@ -44,7 +44,7 @@ def _vee_skew_part(X):
                            X[:, 1, 0] - X[:, 0, 1]], axis=-1)
 
 
-def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
+def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world", check: bool = True) -> list:
     """Angular and linear velocity (and higher derivatives) of a pose jet.
 
     Parameters
@@ -54,6 +54,10 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
         time derivatives, as a curve's ``derivatives(t, order)`` returns.
     frame : {"world", "body"}
         See the module docstring.
+    check : bool
+        Check that the entries are finite. The library's own rate paths pass
+        False: they check the rates they return instead (an overflow there
+        names its ``t``).
 
     Returns
     -------
@@ -66,7 +70,8 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
     TypeError
         ``jet`` not a sequence of arrays, or entries that are not real numbers.
     GlinterpError
-        Not 2 to 4 arrays of one shape (n, 4, 4), or entries not finite.
+        Not 2 to 4 arrays of one shape (n, 4, 4), or (with ``check``) entries
+        not finite.
 
     Notes
     -----
@@ -86,7 +91,7 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
     [[0.0, 0.0, 2.0, 5.0, 0.0, 0.0]]
     """
     _check_frame(frame)
-    jet = _checked_jet(jet, 2)
+    jet = _checked_jet(jet, 2, check)
     R = [m[:, :3, :3] for m in jet]
     p = [m[:, :3, 3] for m in jet]
     if frame == "world":
@@ -106,27 +111,30 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world") -> list:
     return [np.concatenate([_vee_skew_part(X), v], axis=-1) for X, v in zip(products, p[1:])]
 
 
-def _checked_jet(jet, least):
-    """``jet`` as ``least`` to 4 finite float64 arrays of one shape (n, 4, 4), or the
-    error that says what is wrong."""
+def _checked_jet(jet, least, finite):
+    """``jet`` as ``least`` to 4 float64 arrays of one shape (n, 4, 4), finite if ``finite``,
+    or the error that says what is wrong."""
     if isinstance(jet, np.ndarray) or not isinstance(jet, Sequence):
         raise TypeError(f"jet must be a sequence of arrays [M, M', ...], each (n, 4, 4), got {type(jet).__name__}")
     if not least <= len(jet) <= 4:
         raise GlinterpError(f"jet must hold {least} to 4 arrays [M, M', ...], got {len(jet)}")
-    arrays = [as_float_array(m, f"jet[{k}]", (4, 4)) for k, m in enumerate(jet)]
+    convert = as_float_array if finite else as_real_array
+    arrays = [convert(m, f"jet[{k}]", (4, 4)) for k, m in enumerate(jet)]
     shape = arrays[0].shape
     if len(shape) != 3 or any(m.shape != shape for m in arrays):
         raise GlinterpError(f"jet must hold arrays of one shape (n, 4, 4), got shapes {[m.shape for m in arrays]}")
     return arrays
 
 
-def inverse_jet(jet: Sequence[np.ndarray]) -> list:
+def inverse_jet(jet: Sequence[np.ndarray], *, check: bool = True) -> list:
     """The jet of ``M(t)^{-1}`` from the jet of ``M(t)`` (for ``interpolate_inverse``).
 
     Parameters
     ----------
     jet : sequence of ndarray, each shape (n, 4, 4)
         ``[N, N', ...]`` (one to four entries), ``N`` rigid.
+    check : bool
+        As for :func:`angular_jet`.
 
     Returns
     -------
@@ -151,7 +159,7 @@ def inverse_jet(jet: Sequence[np.ndarray]) -> list:
     >>> float(inverse_jet([N, dN])[1][0, 0, 3])
     -1.0
     """
-    jet = _checked_jet(jet, 1)
+    jet = _checked_jet(jet, 1, check)
     N = jet[0]
     Rt = np.swapaxes(N[:, :3, :3], -1, -2)
     M = np.zeros(N.shape)
