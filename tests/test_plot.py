@@ -2,6 +2,8 @@
 arguments and a missing matplotlib are one-line errors with exit status 2."""
 
 import importlib.util
+import re
+import warnings
 
 import numpy as np
 import pytest
@@ -35,6 +37,26 @@ def test_plot_writes_a_png_of_the_asked_size_with_curves_in_every_axes(tmp_path,
     saturated = np.abs(rgb[..., 0] - rgb[..., 2]) > 80
     assert saturated.mean() > 0.002
     assert "wrote" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("quantity, size, match", [
+    ("speed", "10x10", r"--size must be at least 300x300 for --quantity speed \(room for the axes' labels\) and "
+                       r"at most 8000 a side, got 10x10"),
+    ("both", "400x300", r"--size must be at least 300x450 for --quantity both"),
+    ("speed", "9000x600", r"at most 8000 a side, got 9000x600"),
+])
+def test_plot_sizes_it_cannot_lay_out_are_one_clear_error(tmp_path, capsys, quantity, size, match):
+    out = tmp_path / "motion.png"
+    assert cli.main(["plot", str(out), "--quantity", quantity, "--size", size]) == 2
+    assert re.search(match, capsys.readouterr().err)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("quantity, size", [("speed", (300, 300)), ("both", (300, 450))])
+def test_plot_at_its_smallest_sizes_lays_out_without_a_warning(tmp_path, quantity, size):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plot.plot_motion([glinterp.paper_interpolator()], tmp_path / "small.png", quantity=quantity, size=size)
 
 
 def test_plot_legend_costs_are_the_interpolators_costs(tmp_path, monkeypatch):

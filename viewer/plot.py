@@ -21,6 +21,9 @@ PLOT_INSTALL_COMMAND = "pip install 'glinterp[plot]'"
 
 #: What ``--quantity`` can draw: the derivative orders of each.
 QUANTITIES = {"speed": (1,), "acceleration": (2,), "both": (1, 2)}
+# Below this many pixels the axes' labels do not fit (matplotlib then lays the figure out
+# anyhow and warns); above, a figure of 4 bytes per pixel would take gigabytes.
+MIN_WIDTH, MIN_HEIGHT_PER_ROW, MAX_SIDE = 300, 150, 8000
 
 #: Samples per curve: fine enough for the peaks near a singular set to show.
 SAMPLES = 2001
@@ -97,7 +100,8 @@ def plot_motion(interpolators, out, *, methods=glinterp.METHODS, quantity="speed
     Raises
     ------
     PlotError
-        matplotlib missing, an unknown quantity or method, or no curve to draw.
+        matplotlib missing, an unknown quantity or method, a size too small
+        for the panels' labels or above ``MAX_SIDE``, or no curve to draw.
     """
     plt = require_matplotlib()
     if quantity not in QUANTITIES:
@@ -108,6 +112,10 @@ def plot_motion(interpolators, out, *, methods=glinterp.METHODS, quantity="speed
                         f"got {','.join(methods)!r}")
     orders = QUANTITIES[quantity]
     width, height = size
+    least = (MIN_WIDTH, MIN_HEIGHT_PER_ROW * (len(orders) + 1))
+    if width < least[0] or height < least[1] or max(width, height) > MAX_SIDE:
+        raise PlotError(f"--size must be at least {least[0]}x{least[1]} for --quantity {quantity} (room for "
+                        f"the axes' labels) and at most {MAX_SIDE} a side, got {width}x{height}")
     figure, axes = plt.subplots(len(orders), 2, figsize=(width / 100.0, height / 100.0), dpi=100,
                                 squeeze=False)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
