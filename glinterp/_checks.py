@@ -247,6 +247,9 @@ def as_metric(W, name="W"):
         raise GlinterpError(f"{name} must be symmetric, got W - W^T with max |entry| "
                             f"{np.abs(W - W.T).max():.3g}")
     smallest = np.linalg.eigvalsh(W)[0]
-    if smallest <= 1e-12 * scale:
+    if smallest <= 0.0:
         raise GlinterpError(f"{name} must be positive definite, got smallest eigenvalue {smallest:.3g}")
+    if smallest <= 1e-12 * scale:
+        raise GlinterpError(f"{name} is too ill-conditioned: its smallest eigenvalue {smallest:.3g} must exceed "
+                            f"1e-12 of its largest entry {scale:.3g} (the projection is not accurate beyond)")
     return W.copy()

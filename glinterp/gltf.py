@@ -215,10 +215,10 @@ def _baked_track(index, interp, fps, duration):
 
 
 def _sample_count(duration, fps):
-    """Sample intervals of one curve: ``ceil(duration * fps)``, at least 1, at most MAX_SAMPLES."""
+    """Sample intervals of one curve: ``ceil(duration * fps)``, at least 1, at most MAX_SAMPLES - 1."""
     product = duration * fps * (1.0 - 1e-12)
-    if not product <= MAX_SAMPLES:                  # inf too
-        raise GlinterpError(f"duration {duration!r} s at fps {fps!r} asks for {duration * fps:.3g} samples "
+    if not product <= MAX_SAMPLES - 1:              # inf too
+        raise GlinterpError(f"duration {duration!r} s at fps {fps!r} asks for {duration * fps + 1:.3g} samples "
                             f"per curve, more than the {MAX_SAMPLES:,} an export bakes: lower fps or duration")
     return max(1, math.ceil(product))
 

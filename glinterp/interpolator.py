@@ -1017,8 +1017,8 @@ class Interpolator:
         where = (" (a projected curve passing through or near the projection's singular set: see "
                  "interp.singular_intervals)" if self.method in PROJECTED_METHODS else "")
         return CostConvergenceError(f"the {kind} cost integral does not converge: the motion's derivatives "
-                                    f"are unbounded near t = {t:.9g}{where}; add a key there or use "
-                                    "another method", t=t)
+                                    f"are unbounded near t = {float(t):.12g}{where}; add a key there or use "
+                                    "another method", t=float(t))
 
     @property
     def singular_intervals(self) -> tuple:

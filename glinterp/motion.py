@@ -44,6 +44,7 @@ def _vee_skew_part(X):
                            X[:, 1, 0] - X[:, 0, 1]], axis=-1)
 
 
+@np.errstate(over="ignore", invalid="ignore")     # an overflow is the check's clear error
 def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world", check: bool = True) -> list:
     """Angular and linear velocity (and higher derivatives) of a pose jet.
 
@@ -55,9 +56,9 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world", check: bool 
     frame : {"world", "body"}
         See the module docstring.
     check : bool
-        Check that the entries are finite. The library's own rate paths pass
-        False: they check the rates they return instead (an overflow there
-        names its ``t``).
+        Check that the entries and the results are finite (an overflow is an
+        error). The library's own rate paths pass False: they check the rates
+        they return instead (an overflow there names its ``t``).
 
     Returns
     -------
@@ -108,7 +109,14 @@ def angular_jet(jet: Sequence[np.ndarray], *, frame: str = "world", check: bool 
             products.append(Rt @ R[2])
         if len(jet) > 3:
             products.append(Rt @ R[3] + np.swapaxes(R[1], -1, -2) @ R[2])
-    return [np.concatenate([_vee_skew_part(X), v], axis=-1) for X, v in zip(products, p[1:])]
+    return _finite(check, [np.concatenate([_vee_skew_part(X), v], axis=-1) for X, v in zip(products, p[1:])])
+
+
+def _finite(check, results):
+    """``results``, unless ``check`` and one of them overflowed float64 (the clear error)."""
+    if check and not all(np.isfinite(r).all() for r in results):
+        raise GlinterpError("the jet's rates overflow float64: its entries are too large for their products")
+    return results
 
 
 def _checked_jet(jet, least, finite):
@@ -126,6 +134,7 @@ def _checked_jet(jet, least, finite):
     return arrays
 
 
+@np.errstate(over="ignore", invalid="ignore")     # an overflow is the check's clear error
 def inverse_jet(jet: Sequence[np.ndarray], *, check: bool = True) -> list:
     """The jet of ``M(t)^{-1}`` from the jet of ``M(t)`` (for ``interpolate_inverse``).
 
@@ -179,7 +188,7 @@ def inverse_jet(jet: Sequence[np.ndarray], *, check: bool = True) -> list:
         MX2M = MX2 @ M
         out.append(-6.0 * (MX1 @ (MX1 @ MX1M)) + 3.0 * (MX2 @ MX1M) + 3.0 * (MX1 @ MX2M)
                    - (M @ X[3]) @ M)
-    return out
+    return _finite(check, out)
 
 
 class Cost(NamedTuple):

@@ -175,8 +175,12 @@ def test_as_float_array_keeps_float64_arrays_and_converts_the_rest():
     (np.eye(3) * 1e-101, r"got 1e-101"),
     (np.eye(3) * 5e-324, r"got 4.94e-324"),
     (np.zeros((3, 3)), "W must be positive definite, got the zero matrix"),
-    (np.diag([1.0, 1.0, 1e-13]), "W must be positive definite, got smallest eigenvalue 1e-13"),
-    (np.full((3, 3), 1e100), "W must be positive definite"),
+    (np.diag([1.0, 1.0, -1e-13]), "W must be positive definite, got smallest eigenvalue -1e-13"),
+    (np.diag([1.0, 1.0, 1e-13]), r"W is too ill-conditioned: its smallest eigenvalue 1e-13 must exceed 1e-12 "
+                                 r"of its largest entry 1 \(the projection is not accurate beyond\)"),
+    (np.diag([1e100, 1.0, 1.0]), r"W is too ill-conditioned: its smallest eigenvalue 1 must exceed 1e-12 of "
+                                 r"its largest entry 1e\+100"),
+    (np.full((3, 3), 1e100), "W must be positive definite|W is too ill-conditioned"),
     (np.eye(3)[None], r"W must be a single 3x3 matrix, got shape \(1, 3, 3\)"),
 ])
 def test_as_metric_rejects(W, match):

@@ -512,3 +512,12 @@ def test_bad_jets_and_breaks_are_clear_errors():
         cost(derivatives, ["0", "1"])
     with pytest.raises(GlinterpError, match=r"breaks.*(finite|inf)"):
         cost(derivatives, [0.0, np.inf])
+
+
+def test_jets_whose_rates_overflow_are_an_error_not_nan():
+    big = np.eye(4)[None] * 1e200
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for function in (angular_jet, inverse_jet):
+            with pytest.raises(GlinterpError, match=r"the jet's rates overflow float64"):
+                function([big, np.full((1, 4, 4), 1e200)])

@@ -3,6 +3,7 @@
 Every bad input ends in exit status 2 and one line on stderr, no traceback."""
 
 import importlib.util
+import re
 import subprocess
 import sys
 import textwrap
@@ -110,6 +111,14 @@ def test_an_output_that_is_a_folder_is_refused(capsys, tmp_path):
 def test_gif_needs_a_gif_name(capsys, tmp_path):
     status, err = run_main(["render", str(tmp_path / "out.png"), "--gif"], capsys)
     assert status == 2 and "OUT must end in .gif with --gif" in err
+
+
+def test_a_gif_too_large_to_hold_in_memory_is_refused_before_rendering(capsys, tmp_path):
+    out = tmp_path / "big.gif"
+    status, err = run_main(["render", str(out), "--gif", "--size", "4000x4000"], capsys)
+    assert status == 2 and re.search(r"--size: an animated GIF keeps its 48 frames in memory until it is "
+                                     r"written: 4000x4000 would take 2\.9 GiB, more than 1", err), err
+    assert not out.exists()
 
 
 def test_a_failed_render_leaves_an_existing_output_as_it_was(tmp_path, capsys):

@@ -6,7 +6,7 @@ import numpy as np
 from .app import ViewerApp
 from .dependencies import require
 from .geometry import Settings
-from .targets import Offscreen
+from .targets import FramebufferSizeError, Offscreen
 
 __all__ = ["HeadlessUnavailable", "create_context", "render_scene", "render_gif", "DEFAULT_SIZE"]
 
@@ -83,6 +83,10 @@ def render_scene(ctx, scene, settings=Settings(), size=DEFAULT_SIZE, camera=None
         app.release()
 
 
+# An animated GIF holds every frame in memory until it is written (4 bytes a pixel).
+GIF_MAX_BYTES = 1 << 30
+
+
 def render_gif(ctx, scene, path, settings=Settings(), size=(640, 480), frames=48, seconds=3.0):
     """Write an animated GIF of the moving cube travelling along each curve (Pillow).
 
@@ -90,9 +94,15 @@ def render_gif(ctx, scene, path, settings=Settings(), size=(640, 480), frames=48
     ------
     glinterp.viewer.scene.SceneError, glinterp.viewer.targets.FramebufferSizeError
         As :func:`render_scene`.
+        Also ``frames`` frames of ``size`` beyond :data:`GIF_MAX_BYTES` of memory.
     OSError
         If ``path`` cannot be written.
     """
+    needed = 4 * frames * size[0] * size[1]
+    if needed > GIF_MAX_BYTES:
+        raise FramebufferSizeError(f"an animated GIF keeps its {frames} frames in memory until it is written: "
+                                   f"{size[0]}x{size[1]} would take {needed / 2**30:.1f} GiB, more than "
+                                   f"{GIF_MAX_BYTES / 2**30:.0f}; ask for a smaller --size")
     image = require("PIL.Image")
     app = ViewerApp(ctx, scene, settings)
     try:
