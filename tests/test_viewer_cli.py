@@ -113,11 +113,14 @@ def test_gif_needs_a_gif_name(capsys, tmp_path):
     assert status == 2 and "OUT must end in .gif with --gif" in err
 
 
-def test_a_gif_too_large_to_hold_in_memory_is_refused_before_rendering(capsys, tmp_path):
+def test_a_gif_too_large_to_hold_in_memory_is_refused_before_rendering(tmp_path):
+    # Refused before any GL work: no context is needed to find out.
+    from glinterp.viewer.headless import render_gif
+    from glinterp.viewer.targets import FramebufferSizeError
     out = tmp_path / "big.gif"
-    status, err = run_main(["render", str(out), "--gif", "--size", "4000x4000"], capsys)
-    assert status == 2 and re.search(r"--size: an animated GIF keeps its 48 frames in memory until it is "
-                                     r"written: 4000x4000 would take 2\.9 GiB, more than 1", err), err
+    with pytest.raises(FramebufferSizeError, match=r"an animated GIF keeps its 48 frames in memory until it is "
+                       r"written: 4000x4000 would take 2\.9 GiB, more than 1"):
+        render_gif(None, None, out, size=(4000, 4000))
     assert not out.exists()
 
 
