@@ -7,7 +7,11 @@ wrong *type* (a string for a number, a non-bool flag) is a :class:`TypeError`
 instead, as in Python itself.
 """
 
-__all__ = ["GlinterpError", "SingularSetError", "CostConvergenceError", "ProjectionWarning"]
+import warnings
+from typing import Callable
+
+__all__ = ["GlinterpError", "SingularSetError", "CostConvergenceError", "ProjectionWarning",
+           "first_singular"]
 
 
 class GlinterpError(ValueError):
@@ -89,3 +93,50 @@ class ProjectionWarning(UserWarning):
     >>> bool(np.allclose(R.T @ R, np.eye(3)))
     True
     """
+
+
+def first_singular(count: int, attempt: Callable[[int, int], object]) -> int:
+    """The index of the first of ``count`` items on the projection's singular set.
+
+    ``attempt(lo, hi)`` computes items ``lo`` to ``hi - 1`` and raises
+    :class:`SingularSetError` if and only if one of them lies on the set, as it
+    does when each item (a sample, a quadrature piece) is computed on its own. The
+    whole range is taken to have raised already; halving it finds the first such
+    item in about ``log2(count)`` attempts, of total work about twice one
+    attempt on the whole range. :class:`ProjectionWarning` is silenced meanwhile:
+    the whole attempt has warned.
+
+    Parameters
+    ----------
+    count : int
+        Number of items, at least 1.
+    attempt : callable
+        ``attempt(lo, hi)``; its return value is ignored.
+
+    Returns
+    -------
+    int
+        The first index ``i`` such that ``attempt(i, i + 1)`` raises.
+
+    Examples
+    --------
+    >>> from glinterp.errors import SingularSetError, first_singular
+    >>> singular = [False, False, True, False, True]
+    >>> def attempt(lo, hi):
+    ...     if any(singular[lo:hi]):
+    ...         raise SingularSetError("on the set")
+    >>> first_singular(len(singular), attempt)
+    2
+    """
+    lo, hi = 0, count
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ProjectionWarning)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            try:
+                attempt(lo, mid)
+            except SingularSetError:
+                hi = mid
+            else:
+                lo = mid
+    return lo

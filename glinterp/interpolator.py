@@ -13,7 +13,8 @@ from ._checks import (MIN_SPACING, MIN_SPACING_RATIO, as_count, as_flag, as_floa
 from .constant import ConstantCurve
 from .backends import backend
 from .curve_derivatives import RATE_CHUNK, jet_rates, projected_jet
-from .errors import CostConvergenceError, GlinterpError, ProjectionWarning, SingularSetError
+from .errors import (CostConvergenceError, GlinterpError, ProjectionWarning, SingularSetError,
+                     first_singular)
 from .geodesic import GeodesicCurve
 from .glmatrix import look_at, rotation, translation
 from .lie import inverse
@@ -1207,7 +1208,7 @@ class Interpolator:
                 "with IPushMatrix(), IgluLookAt(eye..., center..., up...) or inputdata(M)")
         keys = np.array(self._keys)
         times = self._knots(count)
-        period = self._loop_end(times) if self._closed else None
+        period = self._loop_end() if self._closed else None
         with np.errstate(over="ignore", invalid="ignore"):
             if self.interpolate_inverse:
                 keys = inverse(keys, check=False)
@@ -1219,16 +1220,19 @@ class Interpolator:
         """One key: the constant curve at it, for every method (inverse or not)."""
         key = self._keys[0]
         start = 0.0 if self._times[0] is None else self._times[0]
-        end = self._loop_end(np.array([start])) if self._closed else (start if self._times[0] is not None else 1.0)
+        end = self._loop_end() if self._closed else (start if self._times[0] is not None else 1.0)
         if not self.interpolate_inverse:
             return ConstantCurve(key, (start, end))
         # The curve of the inverted key, whose inverse is the user's key itself.
         return _InverseCurve(ConstantCurve(inverse(key, check=False), (start, end), inverse_pose=key))
 
-    def _loop_end(self, times):
-        """Where a closed loop is back at key 0: ``period`` with key times, else 1."""
-        if self._times[0] is None:
-            return 1.0
+    def _loop_end(self):
+        """Where a closed loop is back at key 0: ``period`` with key times, else 1
+        (checked by :meth:`_check_loop_settings` before every build)."""
+        return 1.0 if self._times[0] is None else self._period
+
+    def _check_period(self, times):
+        """A closed loop's period against its key times ``times``."""
         last = float(times[-1])
         if not self._period > last:
             raise GlinterpError(f"period must be after the last key time {last!r}, "
@@ -1240,7 +1244,6 @@ class Interpolator:
                                 f"key times are spaced (it is when the loop is back at key 0), got "
                                 f"{self._period!r}, {self._period - last:.3g} after it")
         as_times(np.append(times, self._period), "period")
-        return self._period
 
     def _check_loop_settings(self):
         """The consistency of closed, period, method and key times (each valid alone)."""
@@ -1264,7 +1267,7 @@ class Interpolator:
                                 f"the time after the last key ({self._times[-1]!r}) at which it is back "
                                 "at the first key")
         if self._times[0] is not None:
-            self._loop_end(np.array(self._times))        # now, not at the first evaluation
+            self._check_period(np.array(self._times))        # now, not at the first evaluation
 
     def _curve_of(self, times, keys, period=None):
         """The method's SE(3) curve of ``keys`` (closed at ``period`` if given);
@@ -1464,20 +1467,8 @@ def _finite_rates(t, rates):
 
 def _singular_sample_error(t, compute):
     """The error naming the first ``t`` on the projection's singular set, where ``compute(t)``
-    raised :class:`SingularSetError` for the whole ``t``: found by halving (each sample's
-    rates are its own, so a part raises if and only if it holds such a sample), in work
-    about twice one call's."""
-    lo, hi = 0, t.size
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ProjectionWarning)    # the whole call has warned
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            try:
-                compute(t[lo:mid])
-            except SingularSetError:
-                hi = mid
-            else:
-                lo = mid
+    raised :class:`SingularSetError` for the whole ``t`` (each sample's rates are its own)."""
+    lo = first_singular(t.size, lambda lo, hi: compute(t[lo:hi]))
     return SingularSetError(
         f"the derivative at t = {float(t[lo])!r} does not exist: the curve's ambient matrix lies "
         "on the singular set of the projection there (sigma_2 + sign(det) sigma_3 = 0 to working "

@@ -20,7 +20,7 @@ from typing import Callable, NamedTuple, Sequence
 import numpy as np
 
 from ._checks import as_float_array, as_real_array
-from .errors import CostConvergenceError, GlinterpError, SingularSetError
+from .errors import CostConvergenceError, GlinterpError, SingularSetError, first_singular
 
 __all__ = ["angular_jet", "inverse_jet", "Cost", "cost", "COST_KINDS", "FRAMES"]
 
@@ -355,21 +355,6 @@ def _gauss_legendre(integrand, a, b):
     return sums[:, :m], sums[:, m:2 * m] + sums[:, 2 * m:]
 
 
-def _first_raising(integrand, a, b):
-    """The first of the pieces ``[a_i, b_i]`` whose nodes raise SingularSetError, as
-    one-piece arrays: found by halving (each node's integrand is its own)."""
-    lo, hi = 0, a.size
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        try:
-            _gauss_legendre(integrand, a[lo:mid], b[lo:mid])
-        except SingularSetError:
-            hi = mid
-        else:
-            lo = mid
-    return a[lo:lo + 1], b[lo:lo + 1]
-
-
 def _adaptive_quadrature(integrand, breaks, resolution):
     """Integrals of the first two components of ``integrand`` over [breaks[0], breaks[-1]].
 
@@ -388,7 +373,9 @@ def _adaptive_quadrature(integrand, breaks, resolution):
         try:
             coarse, fine = _gauss_legendre(integrand, a, b)
         except SingularSetError:      # a node right on it: no derivative there at all
-            a, b = _first_raising(integrand, a, b)
+            # Each node's integrand is its own, so a piece raises if one of its nodes does.
+            first = first_singular(a.size, lambda lo, hi: _gauss_legendre(integrand, a[lo:hi], b[lo:hi]))
+            a, b = a[first:first + 1], b[first:first + 1]
             break
         if not np.all(np.isfinite(fine)):
             break
