@@ -37,7 +37,8 @@ from .projection import project_so3
 
 __all__ = ["ppoly_jet", "bezier_jet", "bezier_derivative_controls", "geodesic_jet",
            "projected_jet", "ppoly_rate_table", "ppoly_rates", "ppoly_projected_jet", "bezier_rate_table",
-           "bezier_rates", "jet_rates", "check_rate_arguments", "rate_arrays", "RATE_CHUNK", "MAX_ORDER"]
+           "bezier_rates", "jet_rates", "check_rate_arguments", "rate_arrays", "sum_of_products", "RATE_CHUNK",
+           "MAX_ORDER"]
 
 #: Samples per pass of :func:`jet_rates` (a multiple of the numpy path's chunk).
 RATE_CHUNK = 1 << 15
@@ -150,7 +151,7 @@ def bezier_jet(control: np.ndarray, t0: float, t1: float, t: np.ndarray, order: 
     out = []
     for P in bezier_derivative_controls(control, t0, t1, order):
         degree = len(P) - 1
-        out.append(_bernstein_weights(degree, s).T @ P)
+        out.append(sum_of_products(P.T[:, :, None], _bernstein_weights(degree, s)).T)
     return out
 
 
@@ -313,17 +314,44 @@ def _rows(breaks, table, t, order, runs=True):
                 np.matmul(segment, bases[nu][:, lo:hi], out=out[nu][:, lo:hi])
         return out
     gathered = np.transpose(table, (1, 2, 0))[:, :, k]                  # (12, width, m)
-    return [_sum_of_products(gathered, basis) for basis in bases]
+    return [sum_of_products(gathered, basis) for basis in bases]
 
 
-def _sum_of_products(gathered, basis):
-    """``sum_b gathered[:, b] * basis[b]`` (``gathered`` (r, B, m), ``basis`` (B, m); the rows
-    at ``t``, or ``M x`` per sample), added in the order of ``b``. Not
-    ``np.einsum``, which picks its loop by the arrays' shapes: for one sample it added
-    the four products in another order than for many (rounding differed, measured)."""
+def sum_of_products(gathered: np.ndarray, basis: np.ndarray) -> np.ndarray:
+    """``sum_b gathered[:, b] * basis[b]``, added in the order of ``b``.
+
+    Each sample's result is rounded alike wherever it lies among the others. Not
+    ``np.einsum``, which picks its loop by the arrays' shapes (for one sample it
+    added the four products in another order than for many: rounding differed,
+    measured), nor a BLAS product, whose rounding of a sample depends on its place
+    in the product's blocks (a Bezier curve's samples, rows of one ``(m, K) @ (K,
+    12)`` product, differed in the last bit between sorted and shuffled ``t`` on an
+    AMD EPYC with OpenBLAS, measured).
+
+    Parameters
+    ----------
+    gathered : ndarray, shape (r, B, m) or (r, B, 1)
+        Per-sample (or shared) coefficients: the rows at ``t``, or ``M`` per sample.
+    basis : ndarray, shape (B, m)
+
+    Returns
+    -------
+    ndarray, shape (r, m)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from glinterp.curve_derivatives import sum_of_products
+    >>> controls = np.array([[[1.0], [3.0]]])           # one row, two control values
+    >>> weights = np.array([[0.75, 0.5], [0.25, 0.5]])  # two samples' weights
+    >>> sum_of_products(controls, weights).tolist()
+    [[1.5, 2.0]]
+    """
     out = gathered[:, 0] * basis[0]
+    product = np.empty_like(out)
     for b in range(1, basis.shape[0]):
-        out += gathered[:, b] * basis[b]
+        np.multiply(gathered[:, b], basis[b], out=product)
+        out += product
     return out
 
 
@@ -454,19 +482,19 @@ def _rates_numpy(breaks, table, t, order, frame, inverse, runs=True, out=None):
             angular = float(math.factorial(k)) * w[k]           # body rate of N (order k - 1)
             if inverse:
                 QT = np.swapaxes(Q, 0, 1)
-                q = [_sum_of_products(QT, x) for x in p]        # Q^T p^(j)
+                q = [sum_of_products(QT, x) for x in p]        # Q^T p^(j)
                 linear = -q[k]
                 for j in range(1, k + 1):
                     factor = math.comb(k, j) * math.factorial(j)
-                    linear -= factor * _sum_of_products(np.swapaxes(P[j], 0, 1), q[k - j])
+                    linear -= factor * sum_of_products(np.swapaxes(P[j], 0, 1), q[k - j])
                 if frame == "world":
                     angular = -angular
                 else:
-                    angular = -_sum_of_products(Q, angular)
+                    angular = -sum_of_products(Q, angular)
             else:
                 linear = p[k]
                 if frame == "world":
-                    angular = _sum_of_products(Q, angular)
+                    angular = sum_of_products(Q, angular)
             out[k - 1][start:stop, :3] = angular.T
             out[k - 1][start:stop, 3:] = linear.T
     return out

@@ -907,16 +907,49 @@ def _store(W, m, start, places, out, gl, inverse):
     """Write the block's poses ``[[R, p], [0, 1]]`` (with ``inverse``, ``[[R^T, p]]``:
     the translation rows then hold ``-R^T p``) into ``out`` (n * 16,), the sample at
     position ``j`` into row ``_place(places, start + j)``: math convention,
-    or column-major when ``gl``."""
+    or column-major when ``gl``.
+
+    Samples in order go by :func:`_store_run`, compiled once per layout, so that
+    every entry's place is a constant there, not a select per entry and pose (the
+    stores stay scalar either way). 100,000 poses on an AMD EPYC (Zen 5), in one
+    process: 0.20-0.21 ms against 0.25-0.28 ms with the layout tested per pose,
+    the write floor (a fresh array filled once) 0.19 ms; ``sample(100000)`` 0.97-0.99
+    against 1.04-1.07 ms."""
     transposed = gl != inverse            # entry (a, b) of R goes to 4 b + a
-    for j in range(m):
-        o = 16 * _place(places, start + j)
-        for a in range(3):
-            for b in range(3):
-                out[o + (4 * b + a if transposed else 4 * a + b)] = W[(_X + 3 * a + b) * _STRIDE + j]
-            out[o + (12 + a if gl else 4 * a + 3)] = W[(_P + a) * _STRIDE + j]
-            out[o + (4 * a + 3 if gl else 12 + a)] = 0.0
-        out[o + 15] = 1.0
+    if places.size:
+        for j in range(m):
+            _store_pose(W, j, out, 16 * places[start + j], gl, transposed)
+    elif gl:
+        if transposed:
+            _store_run(W, m, out, 16 * start, True, True)
+        else:
+            _store_run(W, m, out, 16 * start, True, False)
+    elif transposed:
+        _store_run(W, m, out, 16 * start, False, True)
+    else:
+        _store_run(W, m, out, 16 * start, False, False)
+
+
+@njit(**_INLINE)
+def _store_run(W, m, out, o, gl, transposed):
+    """Poses ``0..m-1`` of the block into ``out[o:o + 16 m]``, unrolled by 8."""
+    whole = m - m % 8
+    for j in range(0, whole, 8):
+        for k in range(8):
+            _store_pose(W, j + k, out, o + 16 * (j + k), gl, transposed)
+    for j in range(whole, m):
+        _store_pose(W, j, out, o + 16 * j, gl, transposed)
+
+
+@njit(**_INLINE)
+def _store_pose(W, j, out, o, gl, transposed):
+    """Pose ``j`` of the block into ``out[o:o + 16]``."""
+    for a in range(3):
+        for b in range(3):
+            out[o + (4 * b + a if transposed else 4 * a + b)] = W[(_X + 3 * a + b) * _STRIDE + j]
+        out[o + (12 + a if gl else 4 * a + 3)] = W[(_P + a) * _STRIDE + j]
+        out[o + (4 * a + 3 if gl else 12 + a)] = 0.0
+    out[o + 15] = 1.0
 
 
 @njit(**_OPTIONS)

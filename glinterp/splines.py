@@ -14,7 +14,8 @@ sample, like scipy's ``PPoly``.
 
 import numpy as np
 
-from .curve_derivatives import bezier_jet, bezier_rate_table, bezier_rates, ppoly_jet, ppoly_rate_table, ppoly_rates
+from .curve_derivatives import (bezier_jet, bezier_rate_table, bezier_rates, ppoly_jet, ppoly_rate_table, ppoly_rates,
+                                sum_of_products)
 from .piecewise import Piecewise, cubic_basis
 from .projection import project_se3
 from .sampling import KERNEL_BEZIER, KERNEL_CUBIC, PoseWriter, ambient_rows
@@ -431,7 +432,8 @@ class BezierCurve:
         out = np.empty((flat.size, self._values.shape[1]))
         for start in range(0, flat.size, self._CHUNK):
             chunk = flat[start:start + self._CHUNK]
-            np.matmul(self._weights(chunk).T, self._values, out=out[start:start + chunk.size])
+            # Not a BLAS product: each sample's sum in one fixed order (sum_of_products).
+            out[start:start + chunk.size] = sum_of_products(self._values.T[:, :, None], self._weights(chunk)).T
         return out.reshape(t.shape + (self._values.shape[1],))
 
     def _weights(self, t):
@@ -507,7 +509,7 @@ class BezierCurve:
         rows_t = np.ascontiguousarray(ambient_rows(self._values, W).T)     # (12, K)
 
         def rows_into(t, out):
-            np.matmul(rows_t, self._weights(t), out=out)
+            out[...] = sum_of_products(rows_t[:, :, None], self._weights(t))
         factors = self._log_binom if self._binom is None else self._binom.ravel()
         kernel = (KERNEL_BEZIER, np.array(self.domain), rows_t[None], np.ascontiguousarray(factors))
         return PoseWriter(rows_into, _exact_projection(self, W), kernel=kernel)

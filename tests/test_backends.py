@@ -99,6 +99,39 @@ def test_backends_agree_with_many_keys(method):
     assert_backends_agree(lambda it: it(np.random.default_rng(2).uniform(*it.domain, 5000)), interp)
 
 
+@pytest.mark.parametrize("count", [4, 30, 64, 80])
+def test_a_bezier_curves_values_and_jets_do_not_depend_on_the_samples_beside_them(count):
+    # The numpy path's weighted sums of control points (the ambient curve, the exact
+    # path's samples, the jets): a BLAS product would round each sample by its place in
+    # the product's blocks (measured on OpenBLAS: shuffled rows, or a few of them, came
+    # out different in the last bit), so they are sums in one fixed order. Above 64
+    # control points the weights come from logarithms (splines.BezierCurve).
+    from glinterp.curve_derivatives import bezier_jet
+    from glinterp.splines import BezierCurve
+    rng = np.random.default_rng(count)
+    control = rng.standard_normal((count, 12))
+    curve = BezierCurve(np.array([0.0, 2.0]), control)
+    # Sizes that are no multiple of a BLAS kernel's rows: 9,999 samples, parts of 7 to 2,450.
+    t = np.concatenate([np.linspace(0.0, 2.0, 9001), rng.uniform(0.0, 2.0, 998)])
+    places = rng.permutation(t.size)
+    values = curve(t)
+    jets = bezier_jet(control, 0.0, 2.0, t, 2)
+    assert np.array_equal(curve(t[places]), values[places])
+    for shuffled, whole in zip(bezier_jet(control, 0.0, 2.0, t[places], 2), jets):
+        assert np.array_equal(shuffled, whole[places])
+    for size in (7, 9, 127, 2450):
+        few = places[:size]
+        assert np.array_equal(curve(t[few]), values[few]), size
+        for part, whole in zip(bezier_jet(control, 0.0, 2.0, t[few], 2), jets):
+            assert np.array_equal(part, whole[few]), size
+    # and they are the sums themselves (an independent evaluation: de Casteljau's)
+    s = t / 2.0
+    points = np.repeat(control[None], t.size, axis=0)
+    for _ in range(count - 1):
+        points = (1.0 - s)[:, None, None] * points[:, :-1] + s[:, None, None] * points[:, 1:]
+    np.testing.assert_allclose(values, points[:, 0], rtol=0, atol=1e-12 * np.abs(control).sum(axis=0).max())
+
+
 @may_pass_near_the_singular_set
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("method", glinterp.METHODS)
