@@ -12,7 +12,7 @@ import tempfile
 
 from .errors import GlinterpError
 
-__all__ = ["output_path", "write_atomically"]
+__all__ = ["output_path", "write_atomically", "replace_atomically"]
 
 
 def output_path(file: "str | os.PathLike", name: str,
@@ -90,9 +90,40 @@ def write_atomically(path: pathlib.Path, data: bytes, name: str = "file") -> Non
     b'hello'
     """
     try:
-        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        replace_atomically(path, data)
     except OSError as exc:
-        raise GlinterpError(f"{name}: cannot write {str(path)!r}: {exc.strerror}") from None
+        raise GlinterpError(f"{name}: cannot write {str(path)!r}: {exc.strerror or exc}") from None
+
+
+def replace_atomically(path: "str | os.PathLike", data: bytes) -> None:
+    """:func:`write_atomically`, raising the operating system's :class:`OSError` as it is
+    (for callers that word their own message from its ``errno``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The target.
+    data : bytes
+        The whole content.
+
+    Raises
+    ------
+    OSError
+        The temporary file could not be made, written or renamed; ``path`` is then
+        as it was, and the temporary file removed.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "out.bin"
+    >>> target.write_bytes(b"old")
+    3
+    >>> replace_atomically(target, b"new")
+    >>> target.read_bytes()
+    b'new'
+    """
+    path = pathlib.Path(path)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
@@ -100,10 +131,8 @@ def write_atomically(path: pathlib.Path, data: bytes, name: str = "file") -> Non
             os.fsync(stream.fileno())
         os.chmod(temporary, 0o666 & ~_umask())
         os.replace(temporary, path)
-    except BaseException as exc:
+    except BaseException:
         os.unlink(temporary)
-        if isinstance(exc, OSError):
-            raise GlinterpError(f"{name}: cannot write {str(path)!r}: {exc.strerror}") from None
         raise
 
 

@@ -113,3 +113,20 @@ def test_plot_without_matplotlib_names_the_extra(tmp_path, capsys, monkeypatch):
     assert err == "glinterp: error: glinterp plot needs matplotlib, which is not installed: " \
                   "pip install 'glinterp[plot]'\n"
     assert not out.exists()
+
+
+def test_a_plot_that_fails_while_saving_leaves_the_file_there_as_it_was(tmp_path, capsys, monkeypatch):
+    # The PNG is encoded in memory and renamed into place (viewer/output.py): a full disk
+    # in the middle of the write leaves the previous plot whole, and no temporary file.
+    out = tmp_path / "motion.png"
+    out.write_bytes(b"the previous plot")
+    import matplotlib.figure
+
+    def half_a_png_then_a_full_disk(figure, stream, **options):
+        stream.write(b"\x89PNG half")
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", half_a_png_then_a_full_disk)
+    assert cli.main(["plot", str(out)]) == 2
+    assert f"cannot write OUT {out}: No space left on device" in capsys.readouterr().err
+    assert out.read_bytes() == b"the previous plot"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["motion.png"]

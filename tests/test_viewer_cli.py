@@ -134,6 +134,24 @@ def test_a_failed_render_leaves_an_existing_output_as_it_was(tmp_path, capsys):
     assert not [p for p in tmp_path.iterdir() if p.name not in ("keep.png", "broken.py")]
 
 
+def test_a_gif_that_fails_while_saving_leaves_the_file_there_as_it_was(egl_ctx, tmp_path, monkeypatch):
+    # Encoded in memory, then renamed into place (viewer/output.py): a full disk in the
+    # middle of the write leaves the previous file whole, and no temporary file.
+    from glinterp.viewer.headless import render_gif
+    from glinterp.viewer.scene import paper_scene
+    out = tmp_path / "loop.gif"
+    out.write_bytes(b"the previous loop")
+
+    def half_a_gif_then_a_full_disk(image, stream, *args, **options):
+        stream.write(b"GIF89a half")
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(Image.Image, "save", half_a_gif_then_a_full_disk)
+    with pytest.raises(OSError, match="No space left on device"):
+        render_gif(egl_ctx, paper_scene(), out, size=(64, 48), frames=2)
+    assert out.read_bytes() == b"the previous loop"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loop.gif"]
+
+
 # -- scenes --------------------------------------------------------------------------
 
 @pytest.mark.parametrize("name, text, fragment", [

@@ -23,6 +23,7 @@ import glinterp
 from .dependencies import MissingExtraError, require, require_viewer_extra
 from .export import EXPORT_SUFFIXES, GLTF_SUFFIXES, export_geometry
 from .geometry import DEFAULT_SAMPLES, MAX_SAMPLES, Settings
+from .output import write_encoded
 from .scene import SceneError, SceneWatcher, load_scene, paper_scene
 
 __all__ = ["main", "build_parser"]
@@ -292,7 +293,7 @@ def _render(args):
             render_gif(ctx, scene, args.out, settings, size=args.size)
         else:
             pixels, _ = render_scene(ctx, scene, settings, size=args.size)
-            image.fromarray(pixels).save(args.out)
+            write_encoded(args.out, lambda stream: image.fromarray(pixels).save(stream, format="PNG"))
     except FramebufferSizeError as exc:
         return _fail(f"--size: {exc}")
     except OSError as exc:   # the disk filled up, the folder went away ... while saving

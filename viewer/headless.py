@@ -6,6 +6,7 @@ import numpy as np
 from .app import ViewerApp
 from .dependencies import require
 from .geometry import Settings
+from .output import write_encoded
 from .targets import FramebufferSizeError, Offscreen
 
 __all__ = ["HeadlessUnavailable", "create_context", "render_scene", "render_gif", "DEFAULT_SIZE"]
@@ -117,5 +118,6 @@ def render_gif(ctx, scene, path, settings=Settings(), size=(640, 480), frames=48
             target.release()
     finally:
         app.release()
-    images[0].save(path, save_all=True, append_images=images[1:], loop=0,
-                   duration=int(1000 * seconds / frames), optimize=False)
+    write_encoded(path, lambda stream: images[0].save(stream, format="GIF", save_all=True,
+                                                      append_images=images[1:], loop=0,
+                                                      duration=int(1000 * seconds / frames), optimize=False))

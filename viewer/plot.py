@@ -15,6 +15,8 @@ import numpy as np
 
 import glinterp
 
+from .output import write_encoded
+
 __all__ = ["PLOT_INSTALL_COMMAND", "QUANTITIES", "PlotError", "plot_motion", "require_matplotlib"]
 
 PLOT_INSTALL_COMMAND = "pip install 'glinterp[plot]'"
@@ -159,6 +161,8 @@ def plot_motion(interpolators, out, *, methods=glinterp.METHODS, quantity="speed
         figure.suptitle(title, fontsize=11)
     rows = max(1, -(-(drawn + 1) // (2 if len(methods) > 3 else 1)))
     figure.tight_layout(rect=(0, min(0.45, 0.035 * rows * 800 / height + 0.02), 1, 0.96 if title else 1))
-    figure.savefig(out, dpi=100)
-    plt.close(figure)
+    try:
+        write_encoded(out, lambda stream: figure.savefig(stream, format="png", dpi=100))
+    finally:
+        plt.close(figure)
     return skipped

@@ -17,6 +17,7 @@ import glinterp
 from .app import TENSION_STEP, ViewerApp, next_sample_count
 from .dependencies import require
 from .geometry import Settings
+from .output import write_encoded
 from .targets import ScreenTarget, check_framebuffer_size
 
 __all__ = ["Viewer", "WindowUnavailable", "HELP"]
@@ -281,7 +282,8 @@ class Viewer:
             stamp = datetime.now().strftime("%Y%m%d-%H%M%S-%f")
             path = self.screenshot_dir / f"glinterp-{stamp}.png"
         path = Path(path)
-        image.fromarray(self.screenshot()).save(path)
+        pixels = self.screenshot()
+        write_encoded(path, lambda stream: image.fromarray(pixels).save(stream, format="PNG"))
         return path
 
     def close(self):
