@@ -509,7 +509,9 @@ class BezierCurve:
         rows_t = np.ascontiguousarray(ambient_rows(self._values, W).T)     # (12, K)
 
         def rows_into(t, out):
-            out[...] = sum_of_products(rows_t[:, :, None], self._weights(t))
+            # A BLAS product, as the cubics' sorted runs (piecewise.Piecewise): the numpy
+            # path's rows of a sample may differ in the last bit with the samples beside it.
+            np.matmul(rows_t, self._weights(t), out=out)
         factors = self._log_binom if self._binom is None else self._binom.ravel()
         kernel = (KERNEL_BEZIER, np.array(self.domain), rows_t[None], np.ascontiguousarray(factors))
         return PoseWriter(rows_into, _exact_projection(self, W), kernel=kernel)

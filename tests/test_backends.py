@@ -178,6 +178,11 @@ def test_a_compiled_sample_does_not_depend_on_its_place_in_a_block(method, count
             for shift in range(1, 128):         # every sample at every place in its block
                 assert np.array_equal(under(backend, interp, values[shift:], order=order), whole[shift:]), \
                     (shift, order)
+            for i in (0, 1, 500, 999, 1000):    # and alone, in calls of one or a few samples
+                assert np.array_equal(under(backend, interp, values[i:i + 1], order=order), whole[i:i + 1]), \
+                    (i, order)
+                assert np.array_equal(under(backend, interp, values[i:i + 3], order=order), whole[i:i + 3]), \
+                    (i, order)
 
 
 def test_evaluation_order_groups_unsorted_t_into_buckets():

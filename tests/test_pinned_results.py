@@ -7,11 +7,7 @@ The numbers were first printed by the implementation before the split of
 of rounding: no number moved by more than 2.2e-16, one unit in the last place),
 and again when its step 0 moved from Frobenius scaling to the estimated optimal
 one (no number moved by more than 6.7e-16, 4 units in the last place, on a Bezier
-curve that passes near the projection's singular set; elsewhere 2.2e-16), and
-again, for the Bezier cases, when a Bezier curve's weighted sums moved from BLAS
-products to sums in one fixed order (``curve_derivatives.sum_of_products``: a BLAS
-product rounds a sample by its place among the others; no number moved by more
-than 4.5e-16).
+curve that passes near the projection's singular set; elsewhere 2.2e-16).
 The results themselves are checked against independent scipy and numpy-SVD
 references in ``tests/test_methods.py`` and ``tests/test_fast_projection.py``;
 this module only guards that restructuring the code leaves every float
@@ -127,13 +123,13 @@ PINNED = {
     ],
     ('bezier', 'W'): [
         0.9999999999999999, 0.0, 0.0, 2.2962962962962967,
-        0.0, 1.4422220147876722e-16, -0.9999999999999999, 1.0370370370370372,
-        0.0, 0.9999999999999999, 1.4422220147876722e-16, 2.833333333333334,
+        0.0, 1.586444216266439e-16, -0.9999999999999999, 1.0370370370370372,
+        0.0, 0.9999999999999999, 1.586444216266439e-16, 2.8333333333333344,
     ],
     ('bezier', 'inverse'): [
         1.0000000000000002, 0.0, 0.0, 1.0370370370370372,
         0.0, -1.1537776118301384e-15, 1.0000000000000002, 1.9106836025229588,
-        0.0, -1.0000000000000002, -1.1537776118301384e-15, -0.34095449503481823,
+        0.0, -1.0000000000000002, -1.1537776118301384e-15, -0.3409544950348182,
     ],
     ('bezier', 'gl32'): [
         1.0, 0.0, 0.0, 0.0,
@@ -142,12 +138,12 @@ PINNED = {
         1.625, 1.625, 2.5, 1.0,
     ],
     ('bezier', 'random'): [
-        -0.9447603713483195, 0.13379502490546274, -0.2992101803754877, -0.30309427346343987,
-        0.31353609145526146, 0.10289207235033097, -0.9439853498875986, 0.018844182656358593,
-        -0.09551418787145298, -0.9856531401857355, -0.139157921647515, -0.706343912053546,
-        0.2200898419131279, 0.7293665305051454, 0.6477537538799301, -0.648305768549574,
-        0.58827327783285, -0.6289390249945673, 0.5083013411615963, 1.2506592905838396,
-        0.77813560005596, 0.269184262202993, -0.5674899302258863, 1.206189789488371,
+        -0.9447603713483195, 0.13379502490546266, -0.2992101803754877, -0.3030942734634398,
+        0.31353609145526146, 0.102892072350331, -0.9439853498875986, 0.018844182656358652,
+        -0.0955141878714529, -0.9856531401857352, -0.139157921647515, -0.706343912053546,
+        0.2200898419131279, 0.7293665305051455, 0.6477537538799301, -0.6483057685495743,
+        0.5882732778328499, -0.6289390249945673, 0.5083013411615963, 1.2506592905838396,
+        0.7781356000559599, 0.269184262202993, -0.5674899302258863, 1.2061897894883709,
     ],
     ('geodesic', 'paper'): [
         1.0, 0.0, 0.0, 1.5,
