@@ -8,11 +8,12 @@ file, and an existing file is replaced in one step (``os.replace``).
 
 import os
 import pathlib
+import stat
 import tempfile
 
 from .errors import GlinterpError
 
-__all__ = ["output_path", "write_atomically", "replace_atomically"]
+__all__ = ["output_path", "write_atomically", "write_all_atomically", "replace_atomically"]
 
 
 def output_path(file: "str | os.PathLike", name: str,
@@ -63,9 +64,10 @@ def output_path(file: "str | os.PathLike", name: str,
 def write_atomically(path: pathlib.Path, data: bytes, name: str = "file") -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder and a rename.
 
-    The new file gets the permissions a plain ``open(path, "wb")`` would give
-    (``0o666`` less the umask). On any failure the temporary file is removed
-    and ``path`` is left as it was.
+    The file ends up as a plain ``open(path, "wb")`` would leave it: an existing
+    file keeps its permissions, a symbolic link stays a link and its target is
+    replaced, a new file gets ``0o666`` less the umask. On any failure the
+    temporary file is removed and ``path`` is left as it was.
 
     Parameters
     ----------
@@ -122,18 +124,83 @@ def replace_atomically(path: "str | os.PathLike", data: bytes) -> None:
     >>> target.read_bytes()
     b'new'
     """
-    path = pathlib.Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    _rename_all([_staged(path, data)])
+
+
+def write_all_atomically(files: "list[tuple[pathlib.Path, bytes]]", name: str = "file") -> None:
+    """:func:`write_atomically` for several files at once: every file is written in full
+    (to its temporary file) before the first is renamed into place, so a failure while
+    writing, a full disk say, leaves every target as it was.
+
+    Parameters
+    ----------
+    files : list of (pathlib.Path, bytes)
+        The targets, as returned by :func:`output_path`, and their whole contents.
+    name : str
+        The argument's name, for error messages.
+
+    Raises
+    ------
+    GlinterpError
+        The operating system refused a write (the message names the file and says why).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> write_all_atomically([(folder / "a.txt", b"1"), (folder / "b.txt", b"2")])
+    >>> sorted(p.read_text() for p in folder.iterdir())
+    ['1', '2']
+    """
+    staged = []
+    try:
+        for path, data in files:
+            try:
+                staged.append(_staged(path, data))
+            except OSError as exc:
+                raise GlinterpError(f"{name}: cannot write {str(path)!r}: {exc.strerror or exc}") from None
+    except BaseException:
+        for temporary, _ in staged:
+            os.unlink(temporary)
+        raise
+    try:
+        _rename_all(staged)
+    except OSError as exc:
+        raise GlinterpError(f"{name}: cannot write {str(exc.filename)!r}: {exc.strerror or exc}") from None
+
+
+def _staged(path, data):
+    """``data`` in full in a new temporary file beside ``path``'s target (through
+    symbolic links, as ``open`` goes), with the mode the target has or a new file
+    would get; returns (temporary, target). On failure nothing is left behind."""
+    target = pathlib.Path(os.path.realpath(path))
+    try:
+        mode = stat.S_IMODE(os.stat(target).st_mode)
+    except FileNotFoundError:
+        mode = 0o666 & ~_umask()
+    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
             stream.flush()
             os.fsync(stream.fileno())
-        os.chmod(temporary, 0o666 & ~_umask())
-        os.replace(temporary, path)
+        os.chmod(temporary, mode)
     except BaseException:
         os.unlink(temporary)
         raise
+    return temporary, target
+
+
+def _rename_all(staged):
+    """Rename each staged temporary file over its target; on a failure the ones not yet
+    renamed are removed (a rename in one folder does not fail for want of space)."""
+    for index, (temporary, target) in enumerate(staged):
+        try:
+            os.replace(temporary, target)
+        except BaseException:
+            for left, _ in staged[index:]:
+                os.unlink(left)
+            raise
 
 
 def _umask():

@@ -298,12 +298,9 @@ class Interpolator:
 
     @period.setter
     def period(self, value):
-        if value is not None:
-            value = as_scalar(value, "period")
-            if not value > 0.0:
-                raise GlinterpError(f"period must be positive (the time, after the last key, at which "
-                                    f"the loop is back at its first key), got {value!r}")
-        self._period = value
+        # Any finite time: key times may be negative, and it is checked against them
+        # (_check_loop_settings) once the keys are known.
+        self._period = None if value is None else as_scalar(value, "period")
         self._curve = None
 
     def save(self, path: "str | os.PathLike") -> "pathlib.Path":

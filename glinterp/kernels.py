@@ -3,7 +3,13 @@
 Imported lazily, on the first evaluation under the ``"numba"`` backend
 (:mod:`glinterp.backends`), never by ``import glinterp``. Compiled with
 ``cache=True``: the first call of an install compiles (see the README for the
-time), later processes load the cached machine code.
+time), later processes load the cached machine code. numba checks a cached
+kernel against its own file's time stamp only: the constants this module copies
+from :mod:`glinterp._polar` and :mod:`glinterp.sampling` are frozen into the
+machine code, and so is this module's code in :mod:`glinterp.rate_kernels`'
+kernels. An install (pip, ``tests/setup.sh``) gives every file a new stamp; in an
+editable checkout, after changing one of those files without this one, delete
+the cache (``find glinterp -name '*.nb[ic]' -delete``).
 
 Each kernel is a plain loop over blocks of :data:`BLOCK` samples: find the
 samples' segments (:func:`_group_block`; unsorted ``t`` over many segments is

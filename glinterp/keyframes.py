@@ -116,7 +116,10 @@ def save(interp: Interpolator, path: "str | os.PathLike") -> pathlib.Path:
     TypeError
         ``interp`` is not an Interpolator, or ``path`` is not a str or path.
     GlinterpError
-        The folder does not exist or cannot be written.
+        The folder does not exist or cannot be written, or the settings are
+        inconsistent (a closed loop's ``period`` not after its last key time, say):
+        what :func:`load` would refuse is not written, and a file already at
+        ``path`` stays as it was.
 
     Examples
     --------
@@ -129,6 +132,10 @@ def save(interp: Interpolator, path: "str | os.PathLike") -> pathlib.Path:
     """
     text = dumps(interp)
     target = output_path(path, "path")
+    try:    # the settings' setters check each alone; the file must be one load accepts
+        _interpolator(json.loads(text))
+    except GlinterpError as exc:
+        raise GlinterpError(f"interp: cannot save {str(target)!r}: {exc}") from None
     write_atomically(target, text.encode("utf-8"), "path")
     return target
 

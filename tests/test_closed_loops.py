@@ -286,8 +286,8 @@ def test_closed_and_period_are_settings_kept_by_copy_and_shown_in_repr():
     (dict(closed=True, period="2"), TypeError, r"period"),
     (dict(closed=True, period=float("nan")), GlinterpError, r"period"),
     (dict(closed=True, period=float("inf")), GlinterpError, r"period must be finite"),
-    (dict(closed=True, period=0.0), GlinterpError, r"period must be positive .*got 0\.0"),
-    (dict(closed=True, period=-2), GlinterpError, r"period must be positive .*got -2\.0"),
+    (dict(closed=True, period=0.0, keys=[np.eye(4)] * 3, times=[0, 1, 2]), GlinterpError,
+     r"period must be after the last key time 2\.0, got 0\.0"),
     (dict(period=2.0), GlinterpError, r"period=2\.0 was given but closed is False"),
     (dict(closed=True, method="bezier"), GlinterpError, r"closed: method 'bezier' cannot be closed"),
 ])
@@ -312,6 +312,20 @@ def test_period_against_the_key_times():
     with pytest.raises(GlinterpError, match=r"period must be at least 2e-12 after the last key time 2\.0, as key "
                        r"times are spaced \(it is when the loop is back at key 0\), got 2\.0000000000001, 9\.99e-14 after it"):
         Interpolator("natural", keys=keys, times=times, closed=True, period=2.0 + 1e-13)
+
+
+@may_pass_near_the_singular_set
+@pytest.mark.parametrize("method", ["natural", "cardinal", "geodesic", "min_acceleration"])
+def test_a_loop_at_negative_times_closes_at_a_negative_or_zero_period(method):
+    keys = random_rigid(np.random.default_rng(31), 4, spread=1.0)
+    for times, period in (([-5.0, -4.0, -3.0, -2.5], -2.0), ([-3.0, -2.0, -1.5, -1.0], 0.0)):
+        loop = Interpolator(method, keys=keys, times=times, closed=True, period=period)
+        assert loop.domain == (times[0], period)
+        np.testing.assert_allclose(loop(np.array(times)), keys, atol=1e-9)
+        np.testing.assert_allclose(loop(period), keys[0], atol=1e-9)     # back at key 0
+        same = Interpolator(method, keys=keys, times=np.array(times) + 10.0, closed=True, period=period + 10.0)
+        np.testing.assert_allclose(loop(np.linspace(times[0], period, 50)),
+                                   same(np.linspace(times[0], period, 50) + 10.0), atol=1e-9)
 
 
 def test_period_is_checked_against_keys_added_later():

@@ -261,6 +261,41 @@ def test_save_errors_and_atomicity(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["keys.json"]
 
 
+def test_save_refuses_settings_that_load_would_refuse_and_keeps_the_file(tmp_path):
+    # Each setter checks its value alone (closed and period may be set in either
+    # order); a period before the last key time is only found out together.
+    loop = glinterp.Interpolator("natural", keys=[np.eye(4), glinterp.translation(1, 0, 0),
+                                                  glinterp.translation(0, 1, 0)],
+                                 times=[0.0, 1.0, 2.0], closed=True, period=3.0)
+    target = save(loop, tmp_path / "loop.json")
+    good = target.read_bytes()
+    loop.period = 1.5
+    with pytest.raises(glinterp.GlinterpError, match=r"interp: cannot save .*loop\.json': period must be after "
+                       r"the last key time 2\.0, got 1\.5"):
+        save(loop, target)
+    assert target.read_bytes() == good
+    assert [p.name for p in tmp_path.iterdir()] == ["loop.json"]
+
+
+def test_save_over_a_file_keeps_its_mode_and_a_link_stays_a_link(tmp_path):
+    # As a plain open(path, "wb") would (glinterp/files.py).
+    paper = glinterp.paper_interpolator()
+    private = tmp_path / "private.json"
+    private.write_text("old")
+    private.chmod(0o600)
+    save(paper, private)
+    assert private.stat().st_mode & 0o777 == 0o600
+    assert load(private).keys.shape == paper.keys.shape
+    real = tmp_path / "real.json"
+    real.write_text("old")
+    link = tmp_path / "link.json"
+    link.symlink_to(real)
+    save(paper, link)
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert load(real).keys.shape == paper.keys.shape
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.json", "private.json", "real.json"]
+
+
 def test_the_committed_closed_orbit_is_the_example_scenes_camera():
     import runpy
     root = Path(__file__).parent.parent

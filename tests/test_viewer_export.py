@@ -243,6 +243,28 @@ def test_a_write_that_fails_midway_leaves_the_old_file_and_no_temporary(tmp_path
     assert [p.name for p in tmp_path.iterdir()] == ["scene.glb"]
 
 
+def test_several_keyframe_files_are_written_all_or_none(tmp_path, capsys, monkeypatch):
+    # Every file is written in full before the first replaces its old version
+    # (glinterp/files.py, write_all_atomically): a disk that fills up on the second
+    # leaves both old files, not a new first file beside an old second one.
+    scene = scene_file(tmp_path, WITH_CAMERA)
+    olds = {name: f"old {name}".encode() for name in ("motion-0.json", "motion-1.json")}
+    for name, data in olds.items():
+        (tmp_path / name).write_bytes(data)
+    real_fdopen, opened = os.fdopen, []
+
+    def full_on_the_second_file(handle, mode="r", *args, **kwargs):
+        opened.append(handle)
+        if len(opened) == 2:
+            raise OSError(28, "No space left on device")
+        return real_fdopen(handle, mode, *args, **kwargs)
+    monkeypatch.setattr(os, "fdopen", full_on_the_second_file)
+    status, err = export([str(tmp_path / "motion.json"), "--scene", str(scene)], capsys)
+    assert status == 2 and "No space left on device" in err and "motion-1.json" in err
+    assert {name: (tmp_path / name).read_bytes() for name in olds} == olds
+    assert sorted(p.name for p in tmp_path.iterdir() if p.suffix != ".py") == sorted(olds)
+
+
 def test_a_scene_that_cannot_be_drawn_exports_nothing(tmp_path, capsys):
     scene = scene_file(tmp_path, "import glinterp\nx = 1 / 0\n")
     status, err = export([str(tmp_path / "out.glb"), "--scene", str(scene)], capsys)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import glinterp
 from glinterp import keyframes
-from glinterp.files import output_path, write_atomically
+from glinterp.files import output_path, write_all_atomically
 
 __all__ = ["EXPORT_SUFFIXES", "GLTF_SUFFIXES", "shown_interpolators", "keyframe_paths", "save_keyframes",
            "export_geometry"]
@@ -43,8 +43,9 @@ def keyframe_paths(out, count):
 def save_keyframes(interpolators, out):
     """Write each interpolator to its keyframe file (:func:`keyframe_paths`); returns the paths.
 
-    Every path is checked before the first is written, and each file is
-    written atomically (a temporary file renamed when complete).
+    Every path is checked before the first is written, and every file is written
+    in full (to a temporary file) before the first is renamed into place, so a
+    failure while writing leaves every file there as it was.
 
     Raises
     ------
@@ -53,8 +54,8 @@ def save_keyframes(interpolators, out):
     """
     paths = [output_path(path, "OUT") for path in keyframe_paths(out, len(interpolators))]
     texts = [keyframes.dumps(interp) for interp in interpolators]
-    for path, text in zip(paths, texts):
-        write_atomically(path, text.encode("utf-8"), "OUT")
+    # All or none: every file is written before the first replaces its old version.
+    write_all_atomically([(path, text.encode("utf-8")) for path, text in zip(paths, texts)], "OUT")
     return paths
 
 
