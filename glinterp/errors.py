@@ -35,7 +35,8 @@ class SingularSetError(GlinterpError):
     matrix lies on the projection's singular set (``sigma_2 + sign(det) sigma_3 =
     0`` to working precision), where the closest rotation is not unique.
 
-    The Interpolator's message names the first such ``t``; ``interp.singular_intervals``
+    The Interpolator's message names the first such ``t`` in the order given (the
+    same on both backends and for any ``workers``); ``interp.singular_intervals``
     lists where a curve comes near the set.
 
     Examples

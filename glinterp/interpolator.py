@@ -995,9 +995,11 @@ class Interpolator:
         resolution = float(np.spacing(max(abs(curve.breaks[0]), abs(curve.breaks[-1])))) / span
         # An overflow on the way is the clear error below, not numpy's warning.
         with np.errstate(over="ignore", invalid="ignore"):
+            # Pieces a few ulps long at large times (a min_acceleration curve's inner
+            # nodes) can round onto one point in the unit time; they hold no integral.
+            unit_breaks = np.unique((curve.breaks - start) / span)
             try:
-                unit = motion_cost(unit_derivatives, (curve.breaks - start) / span, kind=kind,
-                                   resolution=resolution)
+                unit = motion_cost(unit_derivatives, unit_breaks, kind=kind, resolution=resolution)
             except CostConvergenceError as error:
                 raise self._cost_divergence(kind, start + span * error.t) from None
             # numpy's power, not Python's: an overflow is inf (the error below), not OverflowError;
@@ -1440,15 +1442,18 @@ def _curve_rates(curve, t, order, frame, workers=1):
         # Each piece checks its own rates, on its own thread; an overflow there is that
         # check's clear error, not numpy's warning.
         with np.errstate(over="ignore", invalid="ignore"):
-            try:
-                return _finite_rates(x, compute(x, out))
-            except SingularSetError:
-                raise _singular_sample_error(x, lambda part: compute(part, None)) from None
+            return _finite_rates(x, compute(x, out))
     # The compiled kernels compute each sample alone; the numpy path per chunk of
     # RATE_CHUNK (glinterp/parallel.py: pieces then start on chunk boundaries).
     chunk = None if backend() == "numba" else RATE_CHUNK
     t = np.ascontiguousarray(t, dtype=np.float64)
-    return rates_parallel(rates, t, order, workers, chunk=chunk)[order - 1]
+    try:
+        return rates_parallel(rates, t, order, workers, chunk=chunk)[order - 1]
+    except SingularSetError:
+        # Searched here, in the order the samples were given, not in a piece's (the
+        # numpy path sorts long t first), so every backend and cut names the same t.
+        with np.errstate(over="ignore", invalid="ignore"):
+            raise _singular_sample_error(t, lambda part: compute(part, None)) from None
 
 
 def _finite_rates(t, rates):

@@ -391,3 +391,17 @@ def test_min_acceleration_loop_is_c2_at_the_seam_as_at_every_key():
     np.testing.assert_allclose(loop(1.3 + 4.5), loop(1.3), rtol=0, atol=1e-12)
     with pytest.raises(GlinterpError, match=r"needs at least 3 keys for a closed loop"):
         Interpolator("min_acceleration", keys=keys[:2], closed=True).sample(3)
+
+
+def test_the_cost_of_a_loop_a_few_microseconds_long_at_a_billion_seconds():
+    # Its pieces' inner nodes round onto one another in the cost's unit time: zero-length
+    # pieces, dropped, not an error about "breaks" (an argument the user never gave).
+    rng = np.random.default_rng(0)
+    keys = random_rigid(rng, 3, spread=2.0)
+    gaps = rng.uniform(0.1, 2, 3) * 1e-6
+    times = 1e9 + np.concatenate([[0], np.cumsum(gaps[:-1])])
+    far = Interpolator("min_acceleration", keys=keys, times=times, closed=True, period=float(times[-1] + gaps[-1]))
+    near = Interpolator("min_acceleration", keys=keys, times=times - 1e9, closed=True,
+                        period=float(times[-1] + gaps[-1] - 1e9))
+    # The same loop (times - 1e9 is exact); at 1e9 each time is only known to 1.2e-7.
+    np.testing.assert_allclose(far.cost(), near.cost(), rtol=0.1)

@@ -437,6 +437,22 @@ def test_the_singular_set_error_names_the_first_t_on_it(method, order, workers):
         assert np.isfinite(interp(np.array([0.25, 0.5 + 1e-9, 0.75]), order=order)).all()
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_of_several_t_on_the_singular_set_the_error_names_the_first_given(workers):
+    # A loop on the set at 0.5, 1.5, 2.5 and 3.5; 3.5 comes first in t. Long t (more
+    # than the numpy path's rate chunk, which sorts it) and short alike.
+    R = glinterp.rotation(180, 1, 0, 0)
+    interp = Interpolator("natural", keys=[np.eye(4), R, np.eye(4), R], times=[0, 1, 2, 3], closed=True, period=4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ProjectionWarning)
+        for n in (10, 40000):
+            t = np.full(n, 0.25)
+            t[1], t[2], t[-1] = 3.5, 0.5, 1.5
+            for order in (1, 2):
+                with pytest.raises(glinterp.SingularSetError, match=r"^the derivative at t = 3\.5 does not exist"):
+                    interp(t, order=order, workers=workers)
+
+
 @pytest.mark.parametrize("inverse", [False, True])
 @pytest.mark.parametrize("frame", ["world", "body"])
 def test_geodesic_closed_form_rates_equal_its_jets(inverse, frame):
