@@ -361,12 +361,17 @@ def _adaptive_quadrature(integrand, breaks, resolution):
     The third and fourth components are the sizes of the derivatives the first
     two are made of; ``_FLOOR`` times their integrals are absolute tolerances
     below which the integrand's own rounding makes more subdivision pointless,
-    as is a disagreement of ``_JITTER * resolution / h`` on a piece of length h.
+    as is a disagreement of ``_JITTER * resolution / h`` on a piece of length h,
+    and so is ``_RTOL`` of the whole integral's estimate, shared by length (a
+    piece whose integral is 1e-22 of it need not agree to 1e-11 of itself). A
+    divergence is reported at the piece that disagrees most, relative to what it
+    is allowed.
     """
     span = breaks[-1] - breaks[0]
     a, b = breaks[:-1], breaks[1:]
     accepted = np.zeros(2)
     floor = None
+    where = float(0.5 * (breaks[0] + breaks[-1]))
     for _ in range(_MAX_LEVELS):
         if a.size > _MAX_INTERVALS:
             break
@@ -375,26 +380,34 @@ def _adaptive_quadrature(integrand, breaks, resolution):
         except SingularSetError:      # a node right on it: no derivative there at all
             # Each node's integrand is its own, so a piece raises if one of its nodes does.
             first = first_singular(a.size, lambda lo, hi: _gauss_legendre(integrand, a[lo:hi], b[lo:hi]))
-            a, b = a[first:first + 1], b[first:first + 1]
+            where = float(0.5 * (a[first] + b[first]))
             break
-        if not np.all(np.isfinite(fine)):
+        finite = np.all(np.isfinite(fine), axis=0)
+        if not finite.all():
+            first = int(np.flatnonzero(~finite)[0])
+            where = float(0.5 * (a[first] + b[first]))
             break
         if floor is None:
             floor = _FLOOR * np.abs(fine[2:]).sum(axis=1)[:, None]
         # The integrands are non-negative, so a relative error of _RTOL on every
-        # accepted piece is at most _RTOL of the total.
+        # accepted piece, and _RTOL of the estimate shared by length, are at most
+        # 2 _RTOL of the total.
+        estimate = (accepted + np.abs(fine[:2]).sum(axis=1))[:, None]
+        share = ((b - a) / span)[None, :]
         allowed = ((_RTOL + _JITTER * resolution / (b - a))[None, :] * np.abs(fine[:2])
-                   + floor * ((b - a) / span)[None, :])
-        done = np.all(np.abs(fine[:2] - coarse[:2]) <= allowed, axis=0)
+                   + (floor + _RTOL * estimate) * share)
+        excess = np.max(np.abs(fine[:2] - coarse[:2]) / np.maximum(allowed, np.finfo(float).tiny), axis=0)
+        done = excess <= 1.0
         accepted += fine[:2, done].sum(axis=1)
         if done.all():
             return float(accepted[0]), float(accepted[1])
+        worst = int(np.argmax(excess))
+        where = float(0.5 * (a[worst] + b[worst]))
         a, b = a[~done], b[~done]
         mid = 0.5 * (a + b)
         a, b = np.concatenate([a, mid]), np.concatenate([mid, b])
         order = np.argsort(a)
         a, b = a[order], b[order]
-    where = float(0.5 * (a[0] + b[0]) if a.size else breaks[0])
     raise CostConvergenceError(
         "the cost integral does not converge: the motion's derivatives are unbounded near "
         f"t = {where:.9g} (a projected curve passing through its singular set); "

@@ -520,3 +520,23 @@ def test_derivatives_and_cost_scale_with_the_key_times(method, scale):
         cost, reference = scaled.cost(), unit.cost()
     assert cost.rotation * scale ** 3 == pytest.approx(reference.rotation, rel=1e-9, abs=1e-12)
     assert cost.translation * scale ** 3 == pytest.approx(reference.translation, rel=1e-9, abs=1e-12)
+
+
+def test_a_near_singular_passage_costs_what_its_width_says_or_is_reported_there():
+    # Keys 180 - eps degrees apart: the projected rotation turns through the near-singular
+    # midpoint in a time of order eps, with an angular acceleration of order eps^-2, so
+    # the acceleration cost grows as eps^-3. Far from it the integrand is ~1e-22 of the
+    # whole: tolerated by the quadrature's share of the total, not a false divergence
+    # (glinterp/motion.py).
+    def cost_at(eps):
+        interp = Interpolator("natural", keys=[np.eye(4), glinterp.rotation(180 - eps, 1, 2, 3)])
+        return interp.cost()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ProjectionWarning)
+        wide, narrow = cost_at(1e-6), cost_at(1e-9)
+        assert narrow.translation == wide.translation == 0.0
+        np.testing.assert_allclose(narrow.rotation / wide.rotation, 1e9, rtol=1e-3)
+        # At 1e-12 the rates there carry relative errors of ~1e-16 / eps: no quadrature converges.
+        with pytest.raises(glinterp.CostConvergenceError) as caught:
+            cost_at(1e-12)
+    assert abs(caught.value.t - 0.5) < 1e-6
