@@ -372,8 +372,11 @@ def _adaptive_quadrature(integrand, breaks, resolution):
     accepted = np.zeros(2)
     floor = None
     where = float(0.5 * (breaks[0] + breaks[-1]))
+    # The limit is on subdivision: a curve of more key segments than _MAX_INTERVALS
+    # still gets each of them, and room to halve them (they were refused unseen).
+    most = max(_MAX_INTERVALS, 4 * a.size)
     for _ in range(_MAX_LEVELS):
-        if a.size > _MAX_INTERVALS:
+        if a.size > most:
             break
         try:
             coarse, fine = _gauss_legendre(integrand, a, b)

@@ -540,3 +540,16 @@ def test_a_near_singular_passage_costs_what_its_width_says_or_is_reported_there(
         with pytest.raises(glinterp.CostConvergenceError) as caught:
             cost_at(1e-12)
     assert abs(caught.value.t - 0.5) < 1e-6
+
+
+def test_the_cost_of_a_curve_of_more_segments_than_the_quadratures_limit_on_pieces():
+    # 17,000 keys: more segments than the quadrature's 16,384 pieces, once refused as
+    # "does not converge" before any was evaluated. A geodesic turns at a constant rate
+    # and moves at a constant speed within each segment: its acceleration cost is zero.
+    keys = random_rigid(np.random.default_rng(1), 17000, spread=0.05)
+    cost = Interpolator("geodesic", keys=keys).cost()
+    assert 0.0 <= cost.rotation < 1e-9 and cost.translation < 1e-9
+    # and its distance cost is the sum of the key steps' lengths
+    steps = glinterp.so3_log(np.swapaxes(keys[:-1, :3, :3], -1, -2) @ keys[1:, :3, :3])
+    np.testing.assert_allclose(Interpolator("geodesic", keys=keys).cost("distance").rotation,
+                               np.linalg.norm(steps, axis=-1).sum(), rtol=1e-9)
