@@ -197,9 +197,11 @@ def _rename_all(staged):
     for index, (temporary, target) in enumerate(staged):
         try:
             os.replace(temporary, target)
-        except BaseException:
+        except BaseException as exc:
             for left, _ in staged[index:]:
                 os.unlink(left)
+            if isinstance(exc, OSError):    # named by the target, not by the temporary file
+                raise OSError(exc.errno, exc.strerror, str(target)) from None
             raise
 
 

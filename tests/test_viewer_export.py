@@ -9,6 +9,7 @@ viewer's geometry, and keyframe files with glinterp.keyframes.load.
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -263,6 +264,18 @@ def test_several_keyframe_files_are_written_all_or_none(tmp_path, capsys, monkey
     assert status == 2 and "No space left on device" in err and "motion-1.json" in err
     assert {name: (tmp_path / name).read_bytes() for name in olds} == olds
     assert sorted(p.name for p in tmp_path.iterdir() if p.suffix != ".py") == sorted(olds)
+
+
+def test_a_keyframe_file_that_cannot_be_renamed_into_place_is_named_by_its_own_name(tmp_path, capsys, monkeypatch):
+    scene = scene_file(tmp_path, WITH_CAMERA)
+
+    def refuse(source, target):
+        raise OSError(13, "Permission denied", source, None, target)
+    monkeypatch.setattr(os, "replace", refuse)
+    status, err = export([str(tmp_path / "motion.json"), "--scene", str(scene)], capsys)
+    assert status == 2 and re.search(r"cannot write '.*/motion-0\.json': Permission denied", err), err
+    assert ".tmp" not in err
+    assert not [p for p in tmp_path.iterdir() if p.suffix != ".py"]
 
 
 def test_a_scene_that_cannot_be_drawn_exports_nothing(tmp_path, capsys):
